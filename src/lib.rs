@@ -1,0 +1,10 @@
+//! chainsynth: exact realizability checking and verified synthesis for chains
+//! of integrators under LTL specifications (the "Scaling chains of
+//! integrators" domain of the ICRA 2016 Formal Methods for Robotics Challenge).
+
+#![warn(missing_docs)]
+
+pub mod automaton;
+pub mod ltl;
+pub mod scc;
+pub mod syntax;

@@ -1,0 +1,383 @@
+//! Recursive-descent parser for LTL in Spot and SPIN syntax, over the shared
+//! token stream; precedence follows the table in the module docs.
+
+use super::Formula;
+use crate::syntax::{
+    lex, Span, Spanned, SpecError, SpecErrorKind, SpecErrors, Token, FORMULA_WORDS, KEYWORDS,
+    NEXT_REASON,
+};
+
+/// Deepest nesting the parser accepts; deeper formulas get a clear error
+/// instead of overflowing the stack of later recursive passes.
+pub const MAX_DEPTH: usize = 200;
+
+/// A parsed formula with the places where its propositions occur.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParsedFormula {
+    /// The formula.
+    pub formula: Formula,
+    /// Each occurrence of an atomic proposition with its span.
+    pub atoms: Vec<(String, Span)>,
+    /// The span of the whole formula.
+    pub span: Span,
+}
+
+/// Parses a whole string as one formula.
+///
+/// # Example
+/// ```
+/// let f = chainsynth::ltl::parse("GF goal & []!wall").unwrap();
+/// assert_eq!(f.to_string(), "G F goal & G !wall");
+/// ```
+pub fn parse(src: &str) -> Result<Formula, SpecErrors> {
+    parse_named("<formula>", src).map(|p| p.formula)
+}
+
+/// Parses a whole string as one formula, naming the source `name` in errors.
+pub fn parse_named(name: &str, src: &str) -> Result<ParsedFormula, SpecErrors> {
+    let tokens = lex(src);
+    let mut pos = 0;
+    let result =
+        parse_tokens(&tokens, &mut pos, src.len()).and_then(|parsed| match tokens.get(pos) {
+            None => Ok(parsed),
+            Some(t) => Err(SpecError::new(
+                SpecErrorKind::Syntax,
+                t.span.clone(),
+                format!("unexpected {} after the end of the formula", t.token),
+            )
+            .with_help("join formulas with an operator such as `&`, or add parentheses")),
+        });
+    result.map_err(|e| SpecErrors::new(name, src, vec![e]))
+}
+
+/// Parses one formula starting at `tokens[*pos]`, leaving `*pos` after it.
+///
+/// The formula ends at the first token that cannot continue it, so a spec
+/// file's `spec` item ends where the next item keyword begins.
+pub fn parse_tokens(
+    tokens: &[Spanned],
+    pos: &mut usize,
+    src_len: usize,
+) -> Result<ParsedFormula, SpecError> {
+    let start = tokens.get(*pos).map_or(src_len, |t| t.span.start);
+    let mut parser = Parser {
+        tokens,
+        pos: *pos,
+        src_len,
+        depth: 0,
+        atoms: Vec::new(),
+    };
+    let formula = parser.equivalence()?;
+    *pos = parser.pos;
+    let end = tokens[..parser.pos].last().map_or(start, |t| t.span.end);
+    Ok(ParsedFormula {
+        formula,
+        atoms: parser.atoms,
+        span: start..end.max(start),
+    })
+}
+
+/// Maps each spelling of an operator to one canonical spelling.
+fn canonical_operator(text: &str) -> Option<&'static str> {
+    Some(match text {
+        "<->" | "<=>" => "<->",
+        "xor" | "^" => "xor",
+        "->" | "=>" => "->",
+        "|" | "||" => "|",
+        "&" | "&&" => "&",
+        "U" => "U",
+        "R" | "V" => "R",
+        "W" => "W",
+        "M" => "M",
+        "!" | "~" => "!",
+        "G" | "[]" => "G",
+        "F" | "<>" => "F",
+        "X" => "X",
+        _ => return None,
+    })
+}
+
+struct Parser<'a> {
+    tokens: &'a [Spanned],
+    pos: usize,
+    src_len: usize,
+    depth: usize,
+    atoms: Vec<(String, Span)>,
+}
+
+impl Parser<'_> {
+    fn peek(&self) -> Option<&Token> {
+        self.tokens.get(self.pos).map(|t| &t.token)
+    }
+
+    /// The operator the next token spells, in canonical form, if it is one of `options`.
+    fn peek_is(&self, options: &[&str]) -> Option<&'static str> {
+        let text = match self.peek()? {
+            Token::Symbol(s) => *s,
+            Token::Ident(w) => w.as_str(),
+            _ => return None,
+        };
+        let canonical = canonical_operator(text)?;
+        options.contains(&text).then_some(canonical)
+    }
+
+    fn here(&self) -> Span {
+        self.tokens
+            .get(self.pos)
+            .map_or(self.src_len..self.src_len, |t| t.span.clone())
+    }
+
+    fn enter(&mut self) -> Result<(), SpecError> {
+        self.depth += 1;
+        if self.depth > MAX_DEPTH {
+            return Err(SpecError::new(
+                SpecErrorKind::TooDeep,
+                self.here(),
+                format!("formula nested more than {MAX_DEPTH} levels deep"),
+            )
+            .with_help("split the formula into named parts or flatten it"));
+        }
+        Ok(())
+    }
+
+    fn equivalence(&mut self) -> Result<Formula, SpecError> {
+        self.enter()?;
+        let mut left = self.implication()?;
+        let mut chain = 0;
+        while let Some(op) = self.peek_is(&["<->", "<=>", "xor", "^"]) {
+            self.pos += 1;
+            chain += 1;
+            if self.depth + chain > MAX_DEPTH {
+                return Err(SpecError::new(
+                    SpecErrorKind::TooDeep,
+                    self.here(),
+                    format!("chain of equivalences longer than {MAX_DEPTH}"),
+                ));
+            }
+            let right = self.implication()?;
+            left = if op == "xor" {
+                Formula::Xor(Box::new(left), Box::new(right))
+            } else {
+                Formula::Equiv(Box::new(left), Box::new(right))
+            };
+        }
+        self.depth -= 1;
+        Ok(left)
+    }
+
+    fn implication(&mut self) -> Result<Formula, SpecError> {
+        self.enter()?;
+        let left = self.disjunction()?;
+        let result = if self.peek_is(&["->", "=>"]).is_some() {
+            self.pos += 1;
+            let right = self.implication()?;
+            Formula::Implies(Box::new(left), Box::new(right))
+        } else {
+            left
+        };
+        self.depth -= 1;
+        Ok(result)
+    }
+
+    fn disjunction(&mut self) -> Result<Formula, SpecError> {
+        let mut parts = vec![self.conjunction()?];
+        while self.peek_is(&["|", "||"]).is_some() {
+            self.pos += 1;
+            parts.push(self.conjunction()?);
+        }
+        Ok(Formula::or(parts))
+    }
+
+    fn conjunction(&mut self) -> Result<Formula, SpecError> {
+        let mut parts = vec![self.binary()?];
+        while self.peek_is(&["&", "&&"]).is_some() {
+            self.pos += 1;
+            parts.push(self.binary()?);
+        }
+        Ok(Formula::and(parts))
+    }
+
+    fn binary(&mut self) -> Result<Formula, SpecError> {
+        self.enter()?;
+        let left = self.unary()?;
+        let result = match self.peek_is(&["U", "R", "V", "W", "M"]) {
+            Some(op) => {
+                self.pos += 1;
+                let right = Box::new(self.binary()?);
+                let left = Box::new(left);
+                match op {
+                    "U" => Formula::Until(left, right),
+                    "R" => Formula::Release(left, right),
+                    "W" => Formula::WeakUntil(left, right),
+                    _ => Formula::StrongRelease(left, right),
+                }
+            }
+            None => left,
+        };
+        self.depth -= 1;
+        Ok(result)
+    }
+
+    fn unary(&mut self) -> Result<Formula, SpecError> {
+        let Some(op) = self.peek_is(&["!", "~", "G", "[]", "F", "<>", "X"]) else {
+            return self.atom();
+        };
+        if op == "X" {
+            return Err(SpecError::new(
+                SpecErrorKind::NextOperator,
+                self.here(),
+                "the next operator X is not allowed",
+            )
+            .with_help(NEXT_REASON));
+        }
+        self.pos += 1;
+        self.enter()?;
+        let operand = Box::new(self.unary()?);
+        self.depth -= 1;
+        Ok(match op {
+            "!" => Formula::Not(operand),
+            "G" => Formula::Globally(operand),
+            _ => Formula::Finally(operand),
+        })
+    }
+
+    fn atom(&mut self) -> Result<Formula, SpecError> {
+        let span = self.here();
+        let expected = |found: &str| {
+            SpecError::new(
+                SpecErrorKind::Syntax,
+                span.clone(),
+                format!("expected a formula, found {found}"),
+            )
+            .with_help("a formula is a region name, `true`, `false`, an operator applied to formulas, or a parenthesised formula")
+        };
+        match self.peek().cloned() {
+            None => Err(expected("the end of the input")),
+            Some(Token::Ident(word)) => match word.as_str() {
+                "true" => {
+                    self.pos += 1;
+                    Ok(Formula::True)
+                }
+                "false" => {
+                    self.pos += 1;
+                    Ok(Formula::False)
+                }
+                w if KEYWORDS.contains(&w) || FORMULA_WORDS.contains(&w) => {
+                    Err(expected(&format!("the keyword `{w}`")))
+                }
+                _ => {
+                    self.pos += 1;
+                    self.atoms.push((word.clone(), span));
+                    Ok(Formula::Atom(word))
+                }
+            },
+            Some(Token::Number(x)) if x == 1.0 || x == 0.0 => {
+                // Spot and SPIN accept 1 and 0 for true and false.
+                self.pos += 1;
+                Ok(if x == 1.0 {
+                    Formula::True
+                } else {
+                    Formula::False
+                })
+            }
+            Some(Token::Symbol("(")) => {
+                self.pos += 1;
+                let inner = self.equivalence()?;
+                match self.peek() {
+                    Some(Token::Symbol(")")) => {
+                        self.pos += 1;
+                        Ok(inner)
+                    }
+                    _ => Err(SpecError::new(
+                        SpecErrorKind::Syntax,
+                        self.here(),
+                        "expected `)` to close the parenthesis",
+                    )
+                    .with_help(format!(
+                        "the parenthesis opened at byte {} is not closed",
+                        span.start
+                    ))),
+                }
+            }
+            Some(Token::Invalid(c)) => Err(SpecError::new(
+                SpecErrorKind::InvalidCharacter,
+                span.clone(),
+                format!("unexpected character {c:?}"),
+            )),
+            Some(other) => Err(expected(&other.to_string())),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(s: &str) -> Formula {
+        parse(s).unwrap_or_else(|e| panic!("{s}: {}", e.render_plain()))
+    }
+
+    #[test]
+    fn spot_and_spin_syntax_agree() {
+        assert_eq!(p("[]<>a && <>[]b"), p("GF a & FG b"));
+        assert_eq!(p("a V b"), p("a R b"));
+        assert_eq!(p("a || !b"), p("a | ~b"));
+        assert_eq!(p("a => b <=> c"), p("(a -> b) <-> c"));
+    }
+
+    #[test]
+    fn binary_temporal_operators_bind_tighter_than_boolean() {
+        assert_eq!(p("a & b U c"), p("a & (b U c)"));
+        assert_eq!(p("a U b U c"), p("a U (b U c)"));
+        assert_eq!(p("a -> b -> c"), p("a -> (b -> c)"));
+    }
+
+    #[test]
+    fn next_is_rejected_with_the_reason() {
+        let e = parse("G (a -> X b)").unwrap_err();
+        assert_eq!(e.errors[0].kind, SpecErrorKind::NextOperator);
+        assert_eq!(e.errors[0].span, 8..9);
+        assert!(e.errors[0].help.as_ref().unwrap().contains("stutter"));
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_crash() {
+        let deep = "!".repeat(100_000) + "a";
+        assert_eq!(
+            parse(&deep).unwrap_err().errors[0].kind,
+            SpecErrorKind::TooDeep
+        );
+        let parens = "(".repeat(100_000) + "a" + &")".repeat(100_000);
+        assert_eq!(
+            parse(&parens).unwrap_err().errors[0].kind,
+            SpecErrorKind::TooDeep
+        );
+        let chain = vec!["a"; 100_000].join(" <-> ");
+        assert_eq!(
+            parse(&chain).unwrap_err().errors[0].kind,
+            SpecErrorKind::TooDeep
+        );
+    }
+
+    #[test]
+    fn wide_formulas_parse_flat() {
+        let wide = (0..50_000)
+            .map(|i| format!("G F g{i}"))
+            .collect::<Vec<_>>()
+            .join(" & ");
+        match p(&wide) {
+            Formula::And(parts) => assert_eq!(parts.len(), 50_000),
+            other => panic!("not a conjunction: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn errors_point_at_the_offending_token() {
+        let e = parse("a & & b").unwrap_err();
+        assert_eq!(e.errors[0].span, 4..5);
+        let e = parse("(a | b").unwrap_err();
+        assert!(e.errors[0].message.contains("`)`"));
+        let e = parse("a b").unwrap_err();
+        assert_eq!(e.errors[0].span, 2..3);
+    }
+}
