@@ -5,6 +5,8 @@
 #![warn(missing_docs)]
 
 pub mod automaton;
+pub mod geometry;
 pub mod ltl;
 pub mod scc;
+pub mod spec;
 pub mod syntax;

@@ -15,11 +15,11 @@
 
 mod lasso;
 mod nnf;
-mod parse;
+pub(crate) mod parse;
 
 pub use lasso::{Lasso, Letter};
 pub use nnf::{negation_normal_form, simplify};
-pub use parse::{parse, parse_tokens, ParsedFormula, MAX_DEPTH};
+pub use parse::{parse, parse_named, parse_tokens, ParsedFormula, MAX_DEPTH};
 
 use std::collections::BTreeSet;
 use std::fmt;

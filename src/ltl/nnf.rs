@@ -150,7 +150,9 @@ mod tests {
     #[test]
     fn negations_reach_the_atoms() {
         let f = negation_normal_form(&parse("!(a U G b) -> !(c W d)").unwrap());
-        assert_eq!(f.to_string(), "!a R F !b | !c M !d");
+        assert_eq!(f.to_string(), "a U G b | !c M !d");
+        let g = negation_normal_form(&parse("!(a U G b)").unwrap());
+        assert_eq!(g.to_string(), "!a R F !b");
     }
 
     #[test]

@@ -1,0 +1,154 @@
+//! Problems: the spec-file language (grammar/spec.ebnf), the benchmark's
+//! version-0 JSON instances, semantic checks and the canonical printer; hands
+//! a checked `Problem` to `automaton` and `abstraction`.
+
+mod json;
+mod parser;
+mod printer;
+
+pub use json::{from_json, to_json};
+pub use parser::parse;
+pub use printer::print;
+
+use std::path::Path;
+
+use crate::geometry::Shape;
+use crate::ltl::{self, Formula};
+use crate::syntax::{did_you_mean, Span, SpecError, SpecErrorKind, SpecErrors};
+
+/// A named region of the workspace.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Region {
+    /// Its name, which is also its atomic proposition.
+    pub name: String,
+    /// Its closed set.
+    pub shape: Shape,
+}
+
+/// A complete problem: dynamics, workspace, regions and the task.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// Output dimension d.
+    pub dims: usize,
+    /// Number of integrators r (the input is the r-th derivative).
+    pub order: usize,
+    /// The input set U.
+    pub input: Shape,
+    /// Zero-order-hold period in seconds, if the input is sampled.
+    pub period: Option<f64>,
+    /// The workspace Y; the output must stay inside it.
+    pub workspace: Shape,
+    /// Named regions (goals, home, ...): the propositions of the formula.
+    pub regions: Vec<Region>,
+    /// Obstacles: the output must never enter them.
+    pub obstacles: Vec<Region>,
+    /// Initial state, length `dims * order`, index `i * dims + j` for the i-th
+    /// derivative of coordinate j.
+    pub init: Vec<f64>,
+    /// The task, over region and obstacle names.
+    pub formula: Formula,
+}
+
+impl Problem {
+    /// The start position (the first `dims` entries of the state).
+    pub fn start(&self) -> &[f64] {
+        &self.init[..self.dims]
+    }
+
+    /// Whether every derivative of the initial state is zero.
+    pub fn starts_at_rest(&self) -> bool {
+        self.init[self.dims..].iter().all(|&v| v == 0.0)
+    }
+
+    /// All region and obstacle names, in declaration order.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.regions
+            .iter()
+            .chain(&self.obstacles)
+            .map(|r| r.name.as_str())
+    }
+
+    /// The same world with another task, parsed from `text` (Spot or SPIN syntax);
+    /// every proposition must name a region or obstacle.
+    pub fn with_formula(&self, text: &str) -> Result<Problem, SpecErrors> {
+        let parsed = ltl::parse::parse_named("--formula", text)?;
+        let errors = self.unknown_atoms(&parsed.atoms);
+        if !errors.is_empty() {
+            return Err(SpecErrors::new("--formula", text, errors));
+        }
+        Ok(Problem {
+            formula: parsed.formula,
+            ..self.clone()
+        })
+    }
+
+    /// Errors for each proposition occurrence that names no region.
+    fn unknown_atoms(&self, atoms: &[(String, Span)]) -> Vec<SpecError> {
+        atoms
+            .iter()
+            .filter(|(name, _)| !self.names().any(|n| n == name))
+            .map(|(name, span)| {
+                let mut e = SpecError::new(
+                    SpecErrorKind::UnknownRegion,
+                    span.clone(),
+                    format!("`{name}` is not a declared region or obstacle"),
+                );
+                e.help = Some(match did_you_mean(name, self.names()) {
+                    Some(close) => format!("did you mean `{close}`?"),
+                    None => format!(
+                        "declare it with `region {name} = box [...]`, or use one of: {}",
+                        self.names().collect::<Vec<_>>().join(", ")
+                    ),
+                });
+                e
+            })
+            .collect()
+    }
+}
+
+/// Which input format a file is in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// A `.spec` file in the chainsynth spec language.
+    Spec,
+    /// A version-0 fmrbenchmark problem instance.
+    Json,
+}
+
+/// Guesses the format: `.json` files, or text starting with `{`, are JSON.
+pub fn detect_format(path: &Path, src: &str) -> Format {
+    let json_extension = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if json_extension || src.trim_start().starts_with('{') {
+        Format::Json
+    } else {
+        Format::Spec
+    }
+}
+
+/// Parses a problem in either format; `name` is used in diagnostics.
+pub fn parse_any(name: &str, src: &str, format: Format) -> Result<Problem, SpecErrors> {
+    match format {
+        Format::Spec => parse(name, src),
+        Format::Json => from_json(name, src),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const WORLD: &str = "system { dims 1 order 1 input box [-1, 1] }\n\
+        workspace box [-10, 10]\nregion goal_0 = box [1, 2]\ninit [0]\nspec F goal_0\n";
+
+    #[test]
+    fn another_formula_over_the_same_regions() {
+        let p = parse("w.spec", WORLD).unwrap();
+        let q = p.with_formula("G F goal_0").unwrap();
+        assert_eq!(q.formula.to_string(), "G F goal_0");
+        let e = p.with_formula("F goal_O").unwrap_err();
+        assert_eq!(e.errors[0].kind, SpecErrorKind::UnknownRegion);
+        assert_eq!(e.errors[0].help.as_deref(), Some("did you mean `goal_0`?"));
+    }
+}
