@@ -4,9 +4,13 @@
 
 #![warn(missing_docs)]
 
+pub mod abstraction;
 pub mod automaton;
+pub mod certificate;
+pub mod cli;
 pub mod geometry;
 pub mod ltl;
+pub mod product;
 pub mod scc;
 pub mod spec;
 pub mod syntax;

@@ -1,1 +1,5 @@
-fn main() {}
+//! The `chainsynth` binary; all work is in the library's `cli` module.
+
+fn main() {
+    std::process::exit(chainsynth::cli::main());
+}

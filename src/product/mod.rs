@@ -1,0 +1,396 @@
+//! The realizability decision: the product of the automaton with the cell
+//! complex, its emptiness check, the accepting lasso or the refutation; hands
+//! a `Witness` (a lasso of cells) to `plan`.
+//!
+//! Formulas that only ask to reach regions (`F p`) or visit them infinitely
+//! often (`G F p`), besides avoiding obstacles, are decided on the reach-mode
+//! decomposition (see `abstraction`): they hold iff the start is free and each
+//! region has a free point connected to the start. All other formulas are
+//! decided on the full product.
+
+mod full;
+mod reach;
+mod route;
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::abstraction::{AbstractionError, Cell};
+use crate::geometry::{BoxRegion, Shape};
+use crate::ltl::{negation_normal_form, simplify, Formula};
+use crate::spec::Problem;
+
+/// Limits on the decision.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(default)]
+pub struct DecideOptions {
+    /// Largest number of cells or product states.
+    pub max_cells: usize,
+    /// Wall-clock deadline.
+    #[serde(skip)]
+    pub deadline: Option<Instant>,
+}
+
+impl Default for DecideOptions {
+    fn default() -> Self {
+        DecideOptions {
+            max_cells: 2_000_000,
+            deadline: None,
+        }
+    }
+}
+
+/// A lasso of free cells: `prefix` from the start, then `cycle` forever.
+/// Consecutive cells (and the last of the cycle with its first) are adjacent:
+/// one meets the closure of the other.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Witness {
+    /// How the word of the lasso is read.
+    pub kind: WitnessKind,
+    /// Cells from the start's cell on.
+    pub prefix: Vec<Cell>,
+    /// Cells repeated forever.
+    pub cycle: Vec<Cell>,
+}
+
+/// How to read the word of a witness.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WitnessKind {
+    /// Every cell lies inside or outside each region: the word is the cells' labels.
+    Cells,
+    /// A reach-or-recur formula: only the point cells (visits) carry letters.
+    Visits,
+}
+
+/// Why no run exists, with what proves it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Refutation {
+    /// The start position is outside Y.
+    StartOutsideWorkspace,
+    /// The start position lies in this (closed) obstacle.
+    StartInObstacle {
+        /// The obstacle.
+        obstacle: String,
+    },
+    /// The region misses Y.
+    GoalOutsideWorkspace {
+        /// The region.
+        goal: String,
+    },
+    /// The region's part in Y lies inside the union of these obstacles.
+    GoalCovered {
+        /// The region.
+        goal: String,
+        /// The obstacles that meet it.
+        obstacles: Vec<String>,
+    },
+    /// The region has free points, none connected to the start.
+    GoalUnreachable {
+        /// The region.
+        goal: String,
+        /// Obstacles that touch the start's component.
+        obstacles: Vec<String>,
+        /// Whether the component touches the boundary of Y.
+        boundary: bool,
+        /// The open cells of the start's component (closed under free passages).
+        component: Vec<Cell>,
+    },
+    /// A formula asks for an obstacle, which is never visited.
+    ObstacleRequired {
+        /// The obstacle.
+        obstacle: String,
+    },
+    /// No accepting cycle among the product states reachable from the start.
+    NoAcceptingCycle {
+        /// Reachable product states.
+        states: usize,
+        /// Free cells among them.
+        cells: usize,
+    },
+}
+
+/// The answer: decided with evidence, or unknown with the reason.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Realizability {
+    /// Some admissible run satisfies the specification.
+    Realizable(Witness),
+    /// No run does.
+    Unrealizable(Refutation),
+    /// Not decided; the reason says why.
+    Unknown(String),
+}
+
+/// Sizes seen while deciding.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DecisionStats {
+    /// Which decomposition was used ("reach" or "full").
+    pub method: String,
+    /// States of the automaton (0 when none was needed).
+    pub automaton_states: usize,
+    /// Cells of the decomposition.
+    pub cells: usize,
+    /// Reachable product states (full method).
+    pub product_states: usize,
+}
+
+/// What the formula asks, when it is a reach-or-recur formula.
+pub(crate) struct ReachTask {
+    /// Regions to visit infinitely often, in declaration order.
+    pub recur: Vec<String>,
+    /// Regions to visit once, in declaration order.
+    pub reach: Vec<String>,
+}
+
+/// Recognises `G F p`, `F p`, `true` and `G ψ` where ψ holds wherever no
+/// obstacle does (obstacle avoidance), conjoined.
+pub(crate) fn reach_task(problem: &Problem) -> Option<ReachTask> {
+    let f = simplify(&negation_normal_form(&problem.formula));
+    let conjuncts = match f {
+        Formula::And(parts) => parts,
+        other => vec![other],
+    };
+    let obstacle = |name: &str| problem.obstacles.iter().any(|o| o.name == name);
+    let mut task = ReachTask {
+        recur: Vec::new(),
+        reach: Vec::new(),
+    };
+    for c in conjuncts {
+        match c {
+            Formula::True => {}
+            Formula::Globally(inner) => match *inner {
+                Formula::Finally(atom) => match *atom {
+                    Formula::Atom(name) => task.recur.push(name),
+                    _ => return None,
+                },
+                psi if psi.is_propositional() && psi.atoms().iter().all(|a| obstacle(a)) => {
+                    if !holds_off_obstacles(&psi) {
+                        return None;
+                    }
+                }
+                _ => return None,
+            },
+            Formula::Finally(atom) => match *atom {
+                Formula::Atom(name) => task.reach.push(name),
+                _ => return None,
+            },
+            _ => return None,
+        }
+    }
+    let order = |names: &mut Vec<String>| {
+        let position = |n: &String| problem.names().position(|m| m == n);
+        names.sort_by_key(position);
+        names.dedup();
+    };
+    order(&mut task.recur);
+    order(&mut task.reach);
+    task.reach.retain(|r| !task.recur.contains(r));
+    Some(task)
+}
+
+/// Whether a propositional formula over obstacle atoms holds when all are false.
+fn holds_off_obstacles(f: &Formula) -> bool {
+    crate::ltl::Lasso::new(vec![], vec![Default::default()]).satisfies(f)
+}
+
+/// Decides realizability of a problem.
+///
+/// # Arguments
+/// * `problem`: a checked problem.
+/// * `options`: limits; reaching one gives `Unknown`.
+///
+/// # Returns
+/// The answer and the sizes seen.
+///
+/// # Complexity
+/// Reach-or-recur formulas: the reach-mode decomposition and one search over
+/// it. Others: the full decomposition times the automaton.
+pub fn decide(problem: &Problem, options: &DecideOptions) -> (Realizability, DecisionStats) {
+    let mut stats = DecisionStats::default();
+    let start = problem.start();
+    // Proofs from the start position alone hold for any dynamics.
+    if let Some(refutation) = start_refutation(problem) {
+        return (Realizability::Unrealizable(refutation), stats);
+    }
+    let Some(workspace) = problem.workspace.as_box() else {
+        return (
+            Realizability::Unknown(
+                "the workspace is not a box; only box worlds are decided exactly".into(),
+            ),
+            stats,
+        );
+    };
+    let named = |regions: &'_ [crate::spec::Region]| -> Option<Vec<(String, BoxRegion)>> {
+        regions
+            .iter()
+            .map(|r| r.shape.as_box().map(|b| (r.name.clone(), b.clone())))
+            .collect()
+    };
+    let Some(obstacles) = named(&problem.obstacles) else {
+        return (
+            Realizability::Unknown(
+                "an obstacle is not a box; only box worlds are decided exactly".into(),
+            ),
+            stats,
+        );
+    };
+    let atoms = problem.formula.atoms();
+    let used: Vec<crate::spec::Region> = problem
+        .regions
+        .iter()
+        .filter(|r| atoms.contains(&r.name))
+        .cloned()
+        .collect();
+    let Some(regions) = named(&used) else {
+        return (
+            Realizability::Unknown(
+                "a region of the formula is not a box; only box worlds are decided exactly".into(),
+            ),
+            stats,
+        );
+    };
+    let full_dimensional = (0..workspace.dims()).all(|j| workspace.lo[j] < workspace.hi[j]);
+    let result = match reach_task(problem) {
+        Some(task) if full_dimensional => {
+            stats.method = "reach".into();
+            reach::decide(
+                workspace, &regions, &obstacles, start, &task, options, &mut stats,
+            )
+        }
+        _ => {
+            stats.method = "full".into();
+            full::decide(
+                problem, workspace, &regions, &obstacles, options, &mut stats,
+            )
+        }
+    };
+    let verdict = match result {
+        Ok(v) => v,
+        Err(e) => Realizability::Unknown(e.to_string()),
+    };
+    // A realizable answer rests on tracking any polyline from rest.
+    if let Realizability::Realizable(_) = &verdict {
+        if !problem.starts_at_rest() {
+            return (
+                Realizability::Unknown("a run exists for the path, but the system does not start at rest, so following it is not guaranteed".into()),
+                stats,
+            );
+        }
+        if !zero_in_interior(&problem.input) {
+            return (
+                Realizability::Unknown("a path exists, but 0 is not inside the input set, so the system cannot be held still to follow it".into()),
+                stats,
+            );
+        }
+    }
+    (verdict, stats)
+}
+
+/// Proofs that need only the start position: outside Y, or inside an obstacle.
+fn start_refutation(problem: &Problem) -> Option<Refutation> {
+    let start = problem.start();
+    let definitely_outside = match &problem.workspace {
+        Shape::Box(b) => !b.contains(start),
+        Shape::Polytope(p) => polytope_margin(p, start).is_some_and(|m| m > 0.0),
+    };
+    if definitely_outside {
+        return Some(Refutation::StartOutsideWorkspace);
+    }
+    problem.obstacles.iter().find_map(|o| {
+        let inside = match &o.shape {
+            Shape::Box(b) => b.contains(start),
+            Shape::Polytope(p) => polytope_margin(p, start).is_some_and(|m| m < 0.0),
+        };
+        inside.then(|| Refutation::StartInObstacle {
+            obstacle: o.name.clone(),
+        })
+    })
+}
+
+/// The largest of `H y - K` over the rows, when it is clear of rounding error
+/// (so its sign is certain); `None` when too close to call.
+fn polytope_margin(p: &crate::geometry::Polytope, y: &[f64]) -> Option<f64> {
+    let mut worst = f64::NEG_INFINITY;
+    for (row, k) in p.h.iter().zip(&p.k) {
+        let value: f64 = row.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() - k;
+        let scale: f64 = row.iter().zip(y).map(|(a, b)| (a * b).abs()).sum::<f64>() + k.abs();
+        if value.abs() <= 1e-12 * scale.max(1.0) {
+            return None;
+        }
+        worst = worst.max(value);
+    }
+    Some(worst)
+}
+
+fn zero_in_interior(u: &Shape) -> bool {
+    match u {
+        Shape::Box(b) => (0..b.dims()).all(|j| b.lo[j] < 0.0 && 0.0 < b.hi[j]),
+        Shape::Polytope(p) => p.k.iter().all(|&k| k > 0.0),
+    }
+}
+
+impl From<AbstractionError> for Realizability {
+    fn from(e: AbstractionError) -> Self {
+        Realizability::Unknown(e.to_string())
+    }
+}
+
+/// Names the regions that an English list should show: `a`, `a and b`, `a, b and c`.
+pub fn english_list(names: &[String]) -> String {
+    match names.len() {
+        0 => String::new(),
+        1 => names[0].clone(),
+        n => format!("{} and {}", names[..n - 1].join(", "), names[n - 1]),
+    }
+}
+
+/// The one-sentence reason for an answer.
+pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
+    match verdict {
+        Realizability::Realizable(w) => {
+            let visited: Vec<String> = problem
+                .regions
+                .iter()
+                .filter(|r| problem.formula.atoms().contains(&r.name))
+                .map(|r| r.name.clone())
+                .collect();
+            if visited.is_empty() {
+                format!("a run of {} cells from the start satisfies the formula", w.prefix.len() + w.cycle.len())
+            } else {
+                format!(
+                    "a lasso of {} cells through {} satisfies the formula, avoiding every obstacle",
+                    w.prefix.len() + w.cycle.len(),
+                    english_list(&visited)
+                )
+            }
+        }
+        Realizability::Unknown(why) => why.clone(),
+        Realizability::Unrealizable(r) => match r {
+            Refutation::StartOutsideWorkspace => "the start lies outside the workspace".into(),
+            Refutation::StartInObstacle { obstacle } => format!("the start lies inside {obstacle}"),
+            Refutation::GoalOutsideWorkspace { goal } => format!("{goal} lies outside the workspace"),
+            Refutation::GoalCovered { goal, obstacles } => {
+                format!("{goal} is covered by {}", english_list(obstacles))
+            }
+            Refutation::GoalUnreachable { goal, obstacles, boundary, .. } => {
+                let mut walls = obstacles.clone();
+                if *boundary {
+                    walls.push("the workspace boundary".into());
+                }
+                let verb = if walls.len() == 1 { "encloses" } else { "enclose" };
+                format!(
+                    "{goal} lies outside the free region reachable from the start, which {} {verb}",
+                    english_list(&walls)
+                )
+            }
+            Refutation::ObstacleRequired { obstacle } => {
+                format!("the formula requires visiting {obstacle}, which is an obstacle")
+            }
+            Refutation::NoAcceptingCycle { states, cells } => format!(
+                "no run satisfies the formula: the {states} product states reachable from the start ({cells} free cells) contain no accepting cycle"
+            ),
+        },
+    }
+}

@@ -1,0 +1,277 @@
+//! Reach-or-recur formulas on the reach-mode decomposition.
+
+use std::collections::VecDeque;
+
+use super::route::{leg, nearest_neighbour, two_opt, Station};
+use super::{
+    DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness, WitnessKind,
+};
+use crate::abstraction::{
+    decompose, uncovered_point, AbstractionError, Cell, CellComplex, DecomposeOptions, Mode,
+};
+use crate::geometry::BoxRegion;
+
+/// The intersection of two closed boxes, if not empty.
+fn intersect(a: &BoxRegion, b: &BoxRegion) -> Option<BoxRegion> {
+    let lo: Vec<f64> = a.lo.iter().zip(&b.lo).map(|(x, y)| x.max(*y)).collect();
+    let hi: Vec<f64> = a.hi.iter().zip(&b.hi).map(|(x, y)| x.min(*y)).collect();
+    let b = BoxRegion::new(lo, hi);
+    (!b.is_empty()).then_some(b)
+}
+
+pub(super) fn decide(
+    workspace: &BoxRegion,
+    regions: &[(String, BoxRegion)],
+    obstacles: &[(String, BoxRegion)],
+    start: &[f64],
+    task: &ReachTask,
+    options: &DecideOptions,
+    stats: &mut DecisionStats,
+) -> Result<Realizability, AbstractionError> {
+    let wanted = |names: &[String]| -> Result<Vec<(String, BoxRegion)>, Refutation> {
+        names
+            .iter()
+            .map(|n| match regions.iter().find(|(name, _)| name == n) {
+                Some((name, b)) => Ok((name.clone(), b.clone())),
+                None => Err(Refutation::ObstacleRequired {
+                    obstacle: n.clone(),
+                }),
+            })
+            .collect()
+    };
+    let (recur, reach) = match (wanted(&task.recur), wanted(&task.reach)) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(r), _) | (_, Err(r)) => return Ok(Realizability::Unrealizable(r)),
+    };
+    let obstacle_boxes: Vec<BoxRegion> = obstacles.iter().map(|(_, b)| b.clone()).collect();
+    let complex = decompose(
+        workspace,
+        &[],
+        &obstacle_boxes,
+        Mode::Reach,
+        &DecomposeOptions {
+            max_cells: options.max_cells,
+            deadline: options.deadline,
+        },
+    )?;
+    stats.cells = complex.len();
+    let start_cells: Vec<usize> = complex
+        .locate(start)
+        .into_iter()
+        .filter(|&c| complex.cells[c].free)
+        .collect();
+    let Some(&start_cell) = start_cells.first() else {
+        // The start is free, so some free cell has it in its closure.
+        return Ok(Realizability::Unknown(
+            "internal: no free cell holds the start".into(),
+        ));
+    };
+    let component = component_of(&complex, &start_cells);
+
+    // Goals are checked in declaration order, so the reason names the first failure.
+    let mut goals: Vec<(String, BoxRegion, bool)> = recur
+        .iter()
+        .map(|(n, b)| (n.clone(), b.clone(), true))
+        .collect();
+    goals.extend(reach.iter().map(|(n, b)| (n.clone(), b.clone(), false)));
+    let position = |n: &str| regions.iter().position(|(m, _)| m == n);
+    goals.sort_by_key(|(n, _, _)| position(n));
+    let mut recur_stations = Vec::new();
+    let mut reach_stations = Vec::new();
+    for (name, goal, recurs) in goals {
+        let station = match visit(&complex, &component, &goal, workspace, &obstacle_boxes) {
+            Ok(s) => s,
+            Err(kind) => {
+                return Ok(Realizability::Unrealizable(refute(
+                    kind, name, &goal, workspace, obstacles, &complex, &component,
+                )))
+            }
+        };
+        if recurs {
+            recur_stations.push(station);
+        } else {
+            reach_stations.push(station);
+        }
+    }
+    let witness = lasso(&complex, start, start_cell, reach_stations, recur_stations);
+    Ok(Realizability::Realizable(witness))
+}
+
+/// The free cells connected to the start's cells.
+fn component_of(complex: &CellComplex, start_cells: &[usize]) -> Vec<bool> {
+    let mut seen = vec![false; complex.len()];
+    let mut queue: VecDeque<usize> = start_cells.iter().copied().collect();
+    for &c in start_cells {
+        seen[c] = true;
+    }
+    while let Some(c) = queue.pop_front() {
+        for p in complex.portals(c) {
+            if !seen[p.to] {
+                seen[p.to] = true;
+                queue.push_back(p.to);
+            }
+        }
+    }
+    seen
+}
+
+enum Miss {
+    OutsideWorkspace,
+    NoFreePointReached,
+}
+
+/// A free point of the goal in the closure of a cell of the component.
+fn visit(
+    complex: &CellComplex,
+    component: &[bool],
+    goal: &BoxRegion,
+    workspace: &BoxRegion,
+    obstacles: &[BoxRegion],
+) -> Result<Station, Miss> {
+    let Some(goal) = intersect(goal, workspace) else {
+        return Err(Miss::OutsideWorkspace);
+    };
+    let probe = Cell {
+        lo: goal.lo.clone(),
+        hi: goal.hi.clone(),
+    };
+    let near: Vec<usize> = complex
+        .cells_meeting_closed(&probe)
+        .into_iter()
+        .filter(|&c| component[c])
+        .collect();
+    // A goal that meets a free open cell has free points inside it.
+    for &c in &near {
+        let cell = &complex.cells[c].cell;
+        if cell.meets(&goal) {
+            let part = intersect(&cell.closure(), &goal).expect("they meet");
+            return Ok(Station {
+                cell: c,
+                point: part.center(),
+            });
+        }
+    }
+    // Otherwise only the boundary of a cell can touch it; find a free point there.
+    for &c in &near {
+        let Some(part) = intersect(&complex.cells[c].cell.closure(), &goal) else {
+            continue;
+        };
+        let blockers: Vec<&BoxRegion> = obstacles.iter().collect();
+        if let Some(point) = uncovered_point(&part, &blockers) {
+            return Ok(Station { cell: c, point });
+        }
+    }
+    Err(Miss::NoFreePointReached)
+}
+
+fn refute(
+    miss: Miss,
+    name: String,
+    goal: &BoxRegion,
+    workspace: &BoxRegion,
+    obstacles: &[(String, BoxRegion)],
+    complex: &CellComplex,
+    component: &[bool],
+) -> Refutation {
+    if let Miss::OutsideWorkspace = miss {
+        return Refutation::GoalOutsideWorkspace { goal: name };
+    }
+    let inside = intersect(goal, workspace).expect("checked");
+    let blockers: Vec<&BoxRegion> = obstacles.iter().map(|(_, b)| b).collect();
+    if uncovered_point(&inside, &blockers).is_none() {
+        let meets = |b: &BoxRegion| {
+            (0..b.dims()).all(|j| b.lo[j] <= inside.hi[j] && inside.lo[j] <= b.hi[j])
+        };
+        return Refutation::GoalCovered {
+            goal: name,
+            obstacles: obstacles
+                .iter()
+                .filter(|(_, b)| meets(b))
+                .map(|(n, _)| n.clone())
+                .collect(),
+        };
+    }
+    let cells: Vec<usize> = (0..complex.len()).filter(|&c| component[c]).collect();
+    let mut touching: Vec<usize> = cells
+        .iter()
+        .flat_map(|&c| complex.obstacles_touching(c))
+        .collect();
+    touching.sort_unstable();
+    touching.dedup();
+    let boundary = cells.iter().any(|&c| {
+        let cell = &complex.cells[c].cell;
+        (0..cell.dims()).any(|j| cell.lo[j] == workspace.lo[j] || cell.hi[j] == workspace.hi[j])
+    });
+    Refutation::GoalUnreachable {
+        goal: name,
+        obstacles: touching
+            .into_iter()
+            .map(|o| obstacles[o].0.clone())
+            .collect(),
+        boundary,
+        component: cells
+            .iter()
+            .map(|&c| complex.cells[c].cell.clone())
+            .collect(),
+    }
+}
+
+fn point_cell(p: &[f64]) -> Cell {
+    Cell {
+        lo: p.to_vec(),
+        hi: p.to_vec(),
+    }
+}
+
+/// The lasso: start, the reach visits, then a short tour of the recurring visits.
+fn lasso(
+    complex: &CellComplex,
+    start: &[f64],
+    start_cell: usize,
+    reach: Vec<Station>,
+    recur: Vec<Station>,
+) -> Witness {
+    let reach_points: Vec<Vec<f64>> = reach.iter().map(|s| s.point.clone()).collect();
+    let reach_order = nearest_neighbour(start, &reach_points);
+    let last_reach = reach_order
+        .last()
+        .map_or(start.to_vec(), |&k| reach_points[k].clone());
+    let recur_points: Vec<Vec<f64>> = recur.iter().map(|s| s.point.clone()).collect();
+    let mut tour = nearest_neighbour(&last_reach, &recur_points);
+    two_opt(&recur_points, &mut tour);
+    // Start the tour at the visit nearest to where the prefix ends.
+    if let Some(first) = nearest_neighbour(&last_reach, &recur_points).first() {
+        let at = tour.iter().position(|k| k == first).expect("same visits");
+        tour.rotate_left(at);
+    }
+    let mut prefix = vec![point_cell(start)];
+    let mut here = start_cell;
+    let mut stations: Vec<&Station> = reach_order.iter().map(|&k| &reach[k]).collect();
+    if let Some(&k) = tour.first() {
+        stations.push(&recur[k]);
+    }
+    for s in stations {
+        prefix.extend(leg(complex, here, s).expect("visits lie in the start's component"));
+        here = s.cell;
+    }
+    let cycle = if tour.is_empty() {
+        vec![prefix.last().expect("the prefix holds the start").clone()]
+    } else {
+        let mut cycle = Vec::new();
+        for k in 0..tour.len() {
+            let to = &recur[tour[(k + 1) % tour.len()]];
+            if tour.len() == 1 {
+                cycle.push(point_cell(&to.point));
+                break;
+            }
+            cycle.extend(leg(complex, here, to).expect("visits lie in the start's component"));
+            here = to.cell;
+        }
+        cycle
+    };
+    Witness {
+        kind: WitnessKind::Visits,
+        prefix,
+        cycle,
+    }
+}

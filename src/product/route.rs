@@ -1,0 +1,150 @@
+//! Routes over the free cells of a reach-mode decomposition: A* between
+//! visits with a Euclidean heuristic, and a visiting order by nearest
+//! neighbour and 2-opt.
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+
+use crate::abstraction::{Cell, CellComplex};
+
+/// A visit: a point in the closure of a free cell.
+#[derive(Clone, Debug)]
+pub(super) struct Station {
+    pub cell: usize,
+    pub point: Vec<f64>,
+}
+
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
+#[derive(PartialEq)]
+struct Entry {
+    estimate: f64,
+    cell: usize,
+}
+
+impl Eq for Entry {}
+
+impl Ord for Entry {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .estimate
+            .total_cmp(&self.estimate)
+            .then_with(|| other.cell.cmp(&self.cell))
+    }
+}
+
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// The cells and portal pieces from `from` to `to.cell`, ending with the
+/// visit point; `None` if `to` is not reachable.
+///
+/// A* over cells: moving between neighbours costs the path length from centre
+/// to the portal's centre to the next centre; the heuristic is the straight-line
+/// distance to the visit point, which never overestimates.
+pub(super) fn leg(complex: &CellComplex, from: usize, to: &Station) -> Option<Vec<Cell>> {
+    let center = |c: usize| complex.cells[c].cell.center();
+    let target_center = center(to.cell);
+    let mut best: HashMap<usize, f64> = HashMap::from([(from, 0.0)]);
+    let mut parent: HashMap<usize, (usize, Cell)> = HashMap::new();
+    let mut open = BinaryHeap::from([Entry {
+        estimate: distance(&center(from), &to.point),
+        cell: from,
+    }]);
+    while let Some(Entry { cell, .. }) = open.pop() {
+        if cell == to.cell {
+            break;
+        }
+        let here = center(cell);
+        let cost = best[&cell];
+        for portal in complex.portals(cell) {
+            let via = portal.piece.center();
+            let next = cost + distance(&here, &via) + distance(&via, &center(portal.to));
+            if best.get(&portal.to).is_none_or(|&b| next < b) {
+                best.insert(portal.to, next);
+                parent.insert(portal.to, (cell, portal.piece));
+                let remaining = distance(&center(portal.to), &to.point)
+                    .min(distance(&center(portal.to), &target_center));
+                open.push(Entry {
+                    estimate: next + remaining,
+                    cell: portal.to,
+                });
+            }
+        }
+    }
+    if !best.contains_key(&to.cell) {
+        return None;
+    }
+    let mut steps = vec![
+        Cell {
+            lo: to.point.clone(),
+            hi: to.point.clone(),
+        },
+        complex.cells[to.cell].cell.clone(),
+    ];
+    let mut at = to.cell;
+    while at != from {
+        let (previous, piece) = parent[&at].clone();
+        steps.push(piece);
+        steps.push(complex.cells[previous].cell.clone());
+        at = previous;
+    }
+    steps.reverse();
+    Some(steps)
+}
+
+/// Nearest-neighbour order of `points` starting nearest to `origin`.
+pub(super) fn nearest_neighbour(origin: &[f64], points: &[Vec<f64>]) -> Vec<usize> {
+    let mut left: Vec<usize> = (0..points.len()).collect();
+    let mut order = Vec::with_capacity(points.len());
+    let mut here = origin.to_vec();
+    while !left.is_empty() {
+        let (k, _) = left
+            .iter()
+            .enumerate()
+            .min_by(|a, b| {
+                distance(&here, &points[*a.1]).total_cmp(&distance(&here, &points[*b.1]))
+            })
+            .expect("left is not empty");
+        let next = left.remove(k);
+        here = points[next].clone();
+        order.push(next);
+    }
+    order
+}
+
+/// Improves a closed tour by 2-opt moves until none shortens it.
+pub(super) fn two_opt(points: &[Vec<f64>], tour: &mut [usize]) {
+    let n = tour.len();
+    if n < 4 {
+        return;
+    }
+    let mut improved = true;
+    let mut rounds = 0;
+    while improved && rounds < 100 {
+        improved = false;
+        rounds += 1;
+        for i in 0..n - 1 {
+            for j in i + 2..n {
+                let (a, b, c, e) = (i, i + 1, j, (j + 1) % n);
+                if e == a {
+                    continue;
+                }
+                let d = |x: usize, y: usize| distance(&points[tour[x]], &points[tour[y]]);
+                if d(a, c) + d(b, e) < d(a, b) + d(c, e) - 1e-12 {
+                    tour[b..=c].reverse();
+                    improved = true;
+                }
+            }
+        }
+    }
+}

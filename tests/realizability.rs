@@ -1,0 +1,202 @@
+//! `check` against the labelled benchmark instances, the structured worlds,
+//! and a brute-force oracle on random lattice worlds.
+
+mod common;
+#[path = "common/oracle.rs"]
+mod oracle;
+
+use chainsynth::geometry::{BoxRegion, Shape};
+use chainsynth::ltl::{surveillance, Formula};
+use chainsynth::product::{decide, DecideOptions, Realizability, Refutation};
+use chainsynth::spec::{self, Problem, Region};
+use proptest::prelude::*;
+
+fn load(path: &std::path::Path) -> Problem {
+    let src = std::fs::read_to_string(path).unwrap();
+    spec::from_json(&path.display().to_string(), &src)
+        .unwrap_or_else(|e| panic!("{}", e.render_plain()))
+}
+
+fn reason_tag(r: &Refutation) -> String {
+    match r {
+        Refutation::StartOutsideWorkspace => "start-outside-Y".into(),
+        Refutation::StartInObstacle { obstacle } => format!("start-in-obstacle:{obstacle}"),
+        Refutation::GoalCovered { goal, .. } => format!("goal-covered:{goal}"),
+        Refutation::GoalUnreachable { goal, .. } => format!("goal-unreachable:{goal}"),
+        Refutation::GoalOutsideWorkspace { goal } => format!("goal-outside-Y:{goal}"),
+        other => format!("{other:?}"),
+    }
+}
+
+#[test]
+fn labelled_instances_get_their_labels() {
+    let root = common::shared().join("instances");
+    let mut checked = 0;
+    for set in [
+        "mc-small",
+        "dense",
+        "scale-dims",
+        "scale-order",
+        "scale-goals",
+        "scale-obstacles",
+    ] {
+        let labels = std::fs::read_to_string(root.join(set).join("labels.csv")).unwrap();
+        for line in labels.lines().skip(1) {
+            let cols: Vec<&str> = line.split(',').collect();
+            let problem = load(&root.join(set).join(cols[0]));
+            let (verdict, _) = decide(&problem, &DecideOptions::default());
+            match (cols[1], &verdict) {
+                ("true", Realizability::Realizable(_)) => {}
+                ("false", Realizability::Unrealizable(r)) => {
+                    assert_eq!(reason_tag(r), cols[2], "{set}/{}", cols[0]);
+                }
+                _ => panic!(
+                    "{set}/{}: labelled {} but got {verdict:?}",
+                    cols[0], cols[1]
+                ),
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 328);
+}
+
+#[test]
+fn structured_worlds_get_their_answers() {
+    let root = common::shared().join("instances/worlds");
+    let cases = std::fs::read_to_string(root.join("cases.tsv")).unwrap();
+    let mut checked = 0;
+    for line in cases.lines().skip(1) {
+        let cols: Vec<&str> = line.split('\t').collect();
+        let world = load(&root.join(cols[0]));
+        let problem = world
+            .with_formula(cols[1])
+            .unwrap_or_else(|e| panic!("{}", e.render_plain()));
+        let (verdict, _) = decide(&problem, &DecideOptions::default());
+        let got = match verdict {
+            Realizability::Realizable(_) => "true",
+            Realizability::Unrealizable(_) => "false",
+            Realizability::Unknown(why) => panic!("{line}: UNKNOWN {why}"),
+        };
+        assert_eq!(got, cols[2], "{line}");
+        checked += 1;
+    }
+    assert_eq!(checked, 42);
+}
+
+const NAMES: [&str; 6] = ["a", "b", "c", "d", "e", "f"];
+
+/// A world on the integer lattice 0..=4 per axis, so touching and zero-width boxes are common.
+/// Per box: its lattice intervals and whether it is an obstacle.
+type LatticeBoxes = Vec<(Vec<(u8, u8)>, bool)>;
+
+fn world() -> impl Strategy<Value = (usize, LatticeBoxes, Vec<u8>)> {
+    (1usize..=3).prop_flat_map(|d| {
+        let interval = (0u8..=4, 0u8..=4).prop_map(|(a, b)| (a.min(b), a.max(b)));
+        let one_box = (
+            proptest::collection::vec(interval, d),
+            proptest::bool::weighted(0.5),
+        );
+        (
+            Just(d),
+            proptest::collection::vec(one_box, 0..=6),
+            // Start on lattice points and half-points (boundaries and interiors).
+            proptest::collection::vec(0u8..=8, d),
+        )
+    })
+}
+
+fn build(
+    d: usize,
+    boxes: &[(Vec<(u8, u8)>, bool)],
+    start: &[u8],
+    formula: impl Fn(&[String], &[String]) -> Formula,
+) -> Problem {
+    let mut regions = Vec::new();
+    let mut obstacles = Vec::new();
+    for (k, (intervals, is_obstacle)) in boxes.iter().enumerate() {
+        let b = BoxRegion::new(
+            intervals.iter().map(|i| i.0 as f64).collect(),
+            intervals.iter().map(|i| i.1 as f64).collect(),
+        );
+        let r = Region {
+            name: NAMES[k].to_string(),
+            shape: Shape::Box(b),
+        };
+        if *is_obstacle {
+            obstacles.push(r);
+        } else {
+            regions.push(r);
+        }
+    }
+    let goal_names: Vec<String> = regions.iter().map(|r: &Region| r.name.clone()).collect();
+    let obstacle_names: Vec<String> = obstacles.iter().map(|r: &Region| r.name.clone()).collect();
+    let mut init: Vec<f64> = start.iter().map(|&s| s as f64 / 2.0).collect();
+    init.resize(2 * d, 0.0);
+    Problem {
+        dims: d,
+        order: 2,
+        input: Shape::Box(BoxRegion::new(vec![-1.0; d], vec![1.0; d])),
+        period: Some(0.05),
+        workspace: Shape::Box(BoxRegion::new(vec![0.0; d], vec![4.0; d])),
+        formula: formula(&goal_names, &obstacle_names),
+        regions,
+        obstacles,
+        init,
+    }
+}
+
+fn formula_over(names: Vec<String>) -> impl Strategy<Value = Formula> {
+    let leaf = prop_oneof![
+        1 => Just(Formula::True),
+        6 => proptest::sample::select(names).prop_map(Formula::Atom),
+    ];
+    leaf.prop_recursive(4, 12, 2, |inner| {
+        let b = |x: Formula| Box::new(x);
+        prop_oneof![
+            inner.clone().prop_map(|a| Formula::Not(Box::new(a))),
+            inner.clone().prop_map(|a| Formula::Globally(Box::new(a))),
+            inner.clone().prop_map(|a| Formula::Finally(Box::new(a))),
+            (inner.clone(), inner.clone()).prop_map(|(x, y)| Formula::And(vec![x, y])),
+            (inner.clone(), inner.clone()).prop_map(|(x, y)| Formula::Or(vec![x, y])),
+            (inner.clone(), inner).prop_map(move |(x, y)| Formula::Until(b(x), b(y))),
+        ]
+    })
+}
+
+fn agree(problem: &Problem) -> Result<(), TestCaseError> {
+    let expected = oracle::realizable(problem);
+    let (verdict, _) = decide(problem, &DecideOptions::default());
+    let got = match &verdict {
+        Realizability::Realizable(_) => true,
+        Realizability::Unrealizable(_) => false,
+        Realizability::Unknown(why) => return Err(TestCaseError::fail(format!("UNKNOWN: {why}"))),
+    };
+    prop_assert_eq!(got, expected, "{}\n{:?}", spec::print(problem), verdict);
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2_500, .. ProptestConfig::default() })]
+
+    /// The benchmark formula on random worlds agrees with the brute-force oracle.
+    #[test]
+    fn benchmark_formula_agrees_with_the_oracle((d, boxes, start) in world()) {
+        agree(&build(d, &boxes, &start, surveillance))?;
+    }
+
+    /// Random formulas over the regions (and obstacles) agree with the oracle.
+    #[test]
+    fn random_formulas_agree_with_the_oracle(
+        (d, boxes, start, f) in world().prop_flat_map(|(d, boxes, start)| {
+            let names: Vec<String> = NAMES[..boxes.len().max(1)].iter().map(|s| s.to_string()).collect();
+            (Just(d), Just(boxes), Just(start), formula_over(names))
+        })
+    ) {
+        let problem = build(d, &boxes, &start, |_, _| f.clone());
+        let declared: Vec<String> = problem.names().map(str::to_string).collect();
+        if f.atoms().iter().all(|a| declared.contains(a)) {
+            agree(&problem)?;
+        }
+    }
+}
