@@ -213,9 +213,9 @@ fn run(command: Command) -> Result<i32, Failure> {
                     "stats": stats,
                     "seconds": elapsed.as_secs_f64(),
                 });
-                println!("{value}");
+                say(&format!("{value}\n"));
             } else {
-                println!("{word}\n{reason}");
+                say(&format!("{word}\n{reason}\n"));
             }
             if let Some(path) = certificate {
                 let cert = crate::certificate::Certificate::new(&p, &verdict);
@@ -256,24 +256,30 @@ fn run(command: Command) -> Result<i32, Failure> {
             } else {
                 write_hoa(&a, Some(&name), &mut out)
             };
-            written
-                .and_then(|_| out.flush())
-                .map_err(|e| Failure::Internal(e.to_string()))?;
+            match written.and_then(|_| out.flush()) {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                    return Err(Failure::Internal(e.to_string()))
+                }
+                _ => {}
+            }
             Ok(0)
         }
         Command::Fmt { file, json } => {
             let p = load(&file)?;
-            print!(
-                "{}",
-                if json {
-                    spec::to_json(&p)
-                } else {
-                    spec::print(&p)
-                }
-            );
+            say(&if json {
+                spec::to_json(&p)
+            } else {
+                spec::print(&p)
+            });
             Ok(0)
         }
     }
+}
+
+/// Writes to standard output; a closed pipe (as with `| head`) is not an error.
+fn say(text: &str) {
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|_| out.flush());
 }
 
 fn decide_options(limits: &Limits) -> Result<DecideOptions, Failure> {

@@ -13,28 +13,7 @@ use proptest::prelude::*;
 const PROPS: [&str; 4] = ["a", "b", "c", "d"];
 
 fn formula(max_nodes: u32) -> impl Strategy<Value = Formula> {
-    let leaf = prop_oneof![
-        1 => Just(Formula::True),
-        1 => Just(Formula::False),
-        8 => (0..PROPS.len()).prop_map(|i| Formula::atom(PROPS[i])),
-    ];
-    leaf.prop_recursive(6, max_nodes, 2, |inner| {
-        let b = |x: Formula| Box::new(x);
-        prop_oneof![
-            inner.clone().prop_map(|a| Formula::Not(Box::new(a))),
-            inner.clone().prop_map(|a| Formula::Globally(Box::new(a))),
-            inner.clone().prop_map(|a| Formula::Finally(Box::new(a))),
-            (inner.clone(), inner.clone()).prop_map(|(x, y)| Formula::And(vec![x, y])),
-            (inner.clone(), inner.clone()).prop_map(|(x, y)| Formula::Or(vec![x, y])),
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Formula::Implies(b(x), b(y))),
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Formula::Equiv(b(x), b(y))),
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Formula::Xor(b(x), b(y))),
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Formula::Until(b(x), b(y))),
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Formula::Release(b(x), b(y))),
-            (inner.clone(), inner.clone()).prop_map(move |(x, y)| Formula::WeakUntil(b(x), b(y))),
-            (inner.clone(), inner).prop_map(move |(x, y)| Formula::StrongRelease(b(x), b(y))),
-        ]
-    })
+    common::formula_over(PROPS.iter().map(|p| p.to_string()).collect(), max_nodes)
 }
 
 fn letter() -> impl Strategy<Value = Letter> {

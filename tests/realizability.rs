@@ -146,24 +146,6 @@ fn build(
     }
 }
 
-fn formula_over(names: Vec<String>) -> impl Strategy<Value = Formula> {
-    let leaf = prop_oneof![
-        1 => Just(Formula::True),
-        6 => proptest::sample::select(names).prop_map(Formula::Atom),
-    ];
-    leaf.prop_recursive(4, 12, 2, |inner| {
-        let b = |x: Formula| Box::new(x);
-        prop_oneof![
-            inner.clone().prop_map(|a| Formula::Not(Box::new(a))),
-            inner.clone().prop_map(|a| Formula::Globally(Box::new(a))),
-            inner.clone().prop_map(|a| Formula::Finally(Box::new(a))),
-            (inner.clone(), inner.clone()).prop_map(|(x, y)| Formula::And(vec![x, y])),
-            (inner.clone(), inner.clone()).prop_map(|(x, y)| Formula::Or(vec![x, y])),
-            (inner.clone(), inner).prop_map(move |(x, y)| Formula::Until(b(x), b(y))),
-        ]
-    })
-}
-
 fn agree(problem: &Problem) -> Result<(), TestCaseError> {
     let expected = oracle::realizable(problem);
     let (verdict, _) = decide(problem, &DecideOptions::default());
@@ -190,7 +172,7 @@ proptest! {
     fn random_formulas_agree_with_the_oracle(
         (d, boxes, start, f) in world().prop_flat_map(|(d, boxes, start)| {
             let names: Vec<String> = NAMES[..boxes.len().max(1)].iter().map(|s| s.to_string()).collect();
-            (Just(d), Just(boxes), Just(start), formula_over(names))
+            (Just(d), Just(boxes), Just(start), common::formula_over(names, 12))
         })
     ) {
         let problem = build(d, &boxes, &start, |_, _| f.clone());

@@ -374,16 +374,38 @@ mod tests {
     }
 
     #[test]
-    fn full_mode_counts_every_face() {
+    fn full_mode_is_adaptive_and_exact() {
         let y = b(&[0.0, 0.0], &[3.0, 3.0]);
         let o = b(&[1.0, 1.0], &[2.0, 2.0]);
-        let c = decompose(&y, &[], &[o], Mode::Full, &DecomposeOptions::default()).unwrap();
-        // Y's grid is 7 x 7 elements (points 0,1,2,3 and 3 intervals); O holds 3 x 3.
-        assert_eq!(c.free_count(), 49 - 9);
+        let c = decompose(
+            &y,
+            &[],
+            std::slice::from_ref(&o),
+            Mode::Full,
+            &DecomposeOptions::default(),
+        )
+        .unwrap();
+        // The full grid would have 49 cells, 40 of them free; the tree merges
+        // cells that no boundary crosses.
+        assert!(c.free_count() < 40);
+        for info in &c.cells {
+            assert_eq!(
+                info.free,
+                !info.cell.meets(&o) && info.cell.inside(&y),
+                "{:?}",
+                info.cell
+            );
+        }
         let corner = c.locate(&[1.0, 1.0]);
         assert!(!c.cells[corner[0]].free);
-        let open = c.locate(&[0.5, 0.5])[0];
-        assert_eq!(c.neighbours(open).len(), 8);
+        // Cells of every dimension: the free edge below O is a 1-D cell.
+        let edge = c.locate(&[1.5, 1.0 - 1e-9]);
+        assert_eq!(c.cells[edge[0]].cell.dimension(), 2);
+        let below = c.locate(&[1.5, 0.5])[0];
+        assert!(c
+            .neighbours(below)
+            .iter()
+            .any(|&n| c.cells[n].cell.dimension() < 2));
     }
 
     #[test]

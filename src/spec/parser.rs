@@ -74,6 +74,8 @@ struct Draft {
     regions: Vec<(String, Span, SetAst, bool)>,
     init: Option<(Vec<f64>, Span)>,
     spec: Option<ParsedFormula>,
+    /// Items whose parse failed: not reported again as missing.
+    attempted: Vec<String>,
 }
 
 struct Parser {
@@ -136,9 +138,11 @@ impl Parser {
         }
     }
 
-    /// Skips to the next item keyword after an error.
-    fn recover(&mut self) {
-        self.pos += 1;
+    /// Skips to the next item keyword after an error in the item that began at `start`.
+    fn recover(&mut self, start: usize) {
+        if self.pos == start {
+            self.pos += 1;
+        }
         while let Some(t) = self.peek() {
             if matches!(t, Token::Ident(w) if ITEM_KEYWORDS.contains(&w.as_str())) {
                 break;
@@ -150,9 +154,13 @@ impl Parser {
     /// SpecFile ::= Item*
     fn spec_file(&mut self) {
         while self.pos < self.tokens.len() {
+            let start = self.pos;
             if let Err(e) = self.item() {
+                if let Some(Token::Ident(word)) = self.tokens.get(start).map(|t| &t.token) {
+                    self.draft.attempted.push(word.clone());
+                }
                 self.errors.push(e);
-                self.recover();
+                self.recover(start);
             }
         }
     }
@@ -176,7 +184,8 @@ impl Parser {
             "workspace" => {
                 let set = self.set()?;
                 if self.draft.workspace.is_some() {
-                    return Err(repeated("workspace", start));
+                    self.errors.push(repeated("workspace", start));
+                    return Ok(());
                 }
                 self.draft.workspace = Some(set);
                 Ok(())
@@ -185,7 +194,8 @@ impl Parser {
             "init" => {
                 let (values, span) = self.vector()?;
                 if self.draft.init.is_some() {
-                    return Err(repeated("init", start));
+                    self.errors.push(repeated("init", start));
+                    return Ok(());
                 }
                 self.draft.init = Some((values, span));
                 Ok(())
@@ -193,8 +203,11 @@ impl Parser {
             _ => {
                 let parsed = ltl::parse_tokens(&self.tokens, &mut self.pos, self.src_len)?;
                 if self.draft.spec.is_some() {
-                    return Err(repeated("spec", start)
-                        .with_help("join several tasks with `&` in one `spec`"));
+                    self.errors.push(
+                        repeated("spec", start)
+                            .with_help("join several tasks with `&` in one `spec`"),
+                    );
+                    return Ok(());
                 }
                 self.draft.spec = Some(parsed);
                 Ok(())
@@ -246,7 +259,8 @@ impl Parser {
         }
         self.pos += 1;
         if self.draft.system.is_some() {
-            return Err(repeated("system", start));
+            self.errors.push(repeated("system", start));
+            return Ok(());
         }
         self.draft.system = Some((start, draft));
         Ok(())
@@ -466,18 +480,22 @@ impl Parser {
     /// Semantic checks; returns the problem when all required parts are present.
     fn check(&mut self) -> Option<Problem> {
         let end = self.src_len..self.src_len;
-        let missing = |what: &str, example: &str| {
-            SpecError::new(
-                SpecErrorKind::MissingOrRepeated,
-                end.clone(),
-                format!("missing `{what}`"),
-            )
-            .with_help(format!("add a line such as `{example}`"))
-        };
         let draft = std::mem::take(&mut self.draft);
+        // An item that failed to parse has been reported; it is not also "missing".
+        let attempted = draft.attempted.clone();
+        let missing = |what: &str, example: &str| {
+            (!attempted.iter().any(|a| a == what)).then(|| {
+                SpecError::new(
+                    SpecErrorKind::MissingOrRepeated,
+                    end.clone(),
+                    format!("missing `{what}`"),
+                )
+                .with_help(format!("add a line such as `{example}`"))
+            })
+        };
         let mut errors = Vec::new();
         let Some((system_span, system)) = draft.system else {
-            self.errors.push(missing(
+            self.errors.extend(missing(
                 "system",
                 "system { dims 2  order 2  input box [-1, 1]^2  period 0.05 }",
             ));
@@ -537,7 +555,7 @@ impl Parser {
                 Some(set.shape)
             }
             None => {
-                errors.push(missing(
+                errors.extend(missing(
                     "workspace",
                     &format!("workspace box [-10, 10]^{dims}"),
                 ));
@@ -593,7 +611,7 @@ impl Parser {
                 }
             }
             None => {
-                errors.push(missing(
+                errors.extend(missing(
                     "init",
                     &format!("init [{}]", vec!["0"; dims].join(", ")),
                 ));
