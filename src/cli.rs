@@ -85,6 +85,13 @@ enum Command {
         #[arg(long)]
         buchi: bool,
     },
+    /// Check a certificate written by `check --certificate` against its problem.
+    Verify {
+        #[command(flatten)]
+        problem: ProblemArgs,
+        /// The certificate.
+        evidence: PathBuf,
+    },
     /// Print a spec file (or JSON instance) in canonical spec form.
     Fmt {
         /// The file.
@@ -263,6 +270,36 @@ fn run(command: Command) -> Result<i32, Failure> {
                 _ => {}
             }
             Ok(0)
+        }
+        Command::Verify { problem, evidence } => {
+            let p = load_with_formula(&problem)?;
+            let text = read_text(&evidence).map_err(Failure::BadInput)?;
+            let cert: crate::certificate::Certificate =
+                serde_json::from_str(&text).map_err(|e| {
+                    Failure::BadInput(format!(
+                        "error: {}:{}:{}: not a chainsynth certificate: {e}",
+                        evidence.display(),
+                        e.line(),
+                        e.column()
+                    ))
+                })?;
+            Ok(match crate::verify::verify_certificate(&p, &cert) {
+                crate::verify::CertificateCheck::Valid => {
+                    say(&format!(
+                        "VALID\nthe {} certificate holds\n",
+                        cert.verdict.to_lowercase()
+                    ));
+                    0
+                }
+                crate::verify::CertificateCheck::Invalid(why) => {
+                    say(&format!("INVALID\n{why}\n"));
+                    EXIT_UNREALIZABLE
+                }
+                crate::verify::CertificateCheck::Unchecked(why) => {
+                    say(&format!("UNCHECKED\n{why}\n"));
+                    EXIT_UNKNOWN
+                }
+            })
         }
         Command::Fmt { file, json } => {
             let p = load(&file)?;

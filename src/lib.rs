@@ -41,3 +41,4 @@ pub mod product;
 pub mod scc;
 pub mod spec;
 pub mod syntax;
+pub mod verify;

@@ -155,6 +155,14 @@ fn agree(problem: &Problem) -> Result<(), TestCaseError> {
         Realizability::Unknown(why) => return Err(TestCaseError::fail(format!("UNKNOWN: {why}"))),
     };
     prop_assert_eq!(got, expected, "{}\n{:?}", spec::print(problem), verdict);
+    let cert = chainsynth::certificate::Certificate::new(problem, &verdict);
+    let check = chainsynth::verify::verify_certificate(problem, &cert);
+    prop_assert_eq!(
+        check,
+        chainsynth::verify::CertificateCheck::Valid,
+        "{}",
+        spec::print(problem)
+    );
     Ok(())
 }
 

@@ -108,6 +108,8 @@ pub struct CellComplex {
     pub cells: Vec<CellInfo>,
     nodes: Vec<(Cell, Node)>,
     obstacles: Vec<BoxRegion>,
+    /// Portals of each cell, computed on first use (searches ask repeatedly).
+    portal_cache: Vec<std::cell::OnceCell<Vec<Portal>>>,
 }
 
 /// Decomposes the closed box `workspace` into cells.
@@ -146,6 +148,7 @@ pub fn decompose(
         cells: Vec::new(),
         nodes: Vec::new(),
         obstacles: obstacles.to_vec(),
+        portal_cache: Vec::new(),
     };
     // Each pending node carries the indices of boxes that still meet it:
     // 0 is Y, then obstacles, then regions.
@@ -175,7 +178,8 @@ pub fn decompose(
         let crossing = if blocked {
             None
         } else {
-            best_crossing(&cell, meeting.iter().map(|&b| boxes[b]))
+            let near: Vec<&BoxRegion> = meeting.iter().map(|&b| boxes[b]).collect();
+            best_crossing(&cell, &near)
         };
         match crossing {
             None => {
@@ -212,32 +216,35 @@ pub fn decompose(
             }
         }
     }
+    complex.portal_cache = vec![std::cell::OnceCell::new(); complex.cells.len()];
     Ok(complex)
 }
 
-/// The split that best halves the cell among the boundaries that cross it.
-fn best_crossing<'a>(
-    cell: &Cell,
-    boxes: impl Iterator<Item = &'a BoxRegion>,
-) -> Option<(usize, f64)> {
-    let mut best: Option<(f64, usize, f64)> = None;
+/// The split to make among the boundaries that cross the cell: the one that
+/// cuts the fewest other boxes (each cut box is split again in both pieces),
+/// then the one nearest the middle of its axis.
+fn best_crossing(cell: &Cell, boxes: &[&BoxRegion]) -> Option<(usize, f64)> {
+    let mut best: Option<((usize, f64), usize, f64)> = None;
     for b in boxes {
         for j in 0..cell.dims() {
             if !cell.is_open(j) {
                 continue;
             }
             for c in [b.lo[j], b.hi[j]] {
-                if cell.lo[j] < c && c < cell.hi[j] {
-                    let mid = cell.lo[j] + (cell.hi[j] - cell.lo[j]) / 2.0;
-                    let score = ((c - mid) / (cell.hi[j] - cell.lo[j])).abs();
-                    if best.is_none_or(|(s, _, _)| score < s) {
-                        best = Some((score, j, c));
-                    }
+                if !(cell.lo[j] < c && c < cell.hi[j]) {
+                    continue;
+                }
+                let cuts = boxes.iter().filter(|o| o.lo[j] < c && c < o.hi[j]).count();
+                let mid = cell.lo[j] + (cell.hi[j] - cell.lo[j]) / 2.0;
+                let off_centre = ((c - mid) / (cell.hi[j] - cell.lo[j])).abs();
+                let better = best.is_none_or(|(_, k, o)| (cuts, off_centre) < (k, o));
+                if better {
+                    best = Some(((j, c), cuts, off_centre));
                 }
             }
         }
     }
-    best.map(|(_, j, c)| (j, c))
+    best.map(|(split, _, _)| split)
 }
 
 fn closed_boxes_meet(a: &Cell, b: &Cell) -> bool {
@@ -312,7 +319,11 @@ impl CellComplex {
     }
 
     /// Passages from the free open cell `id` in reach mode, sorted by target.
-    pub fn portals(&self, id: usize) -> Vec<Portal> {
+    pub fn portals(&self, id: usize) -> &[Portal] {
+        self.portal_cache[id].get_or_init(|| self.compute_portals(id))
+    }
+
+    fn compute_portals(&self, id: usize) -> Vec<Portal> {
         let a = &self.cells[id].cell;
         let d = a.dims();
         let mut out = Vec::new();
@@ -416,7 +427,7 @@ mod tests {
         let left = c.locate(&[0.5, 1.8])[0];
         let portals = c.portals(left);
         assert!(!portals.is_empty());
-        for p in &portals {
+        for p in portals {
             assert!(
                 p.piece.lo[1] >= 1.5 || p.piece.lo[0] != 1.0,
                 "{:?}",

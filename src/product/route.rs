@@ -71,7 +71,7 @@ pub(super) fn leg(complex: &CellComplex, from: usize, to: &Station) -> Option<Ve
             let next = cost + distance(&here, &via) + distance(&via, &center(portal.to));
             if best.get(&portal.to).is_none_or(|&b| next < b) {
                 best.insert(portal.to, next);
-                parent.insert(portal.to, (cell, portal.piece));
+                parent.insert(portal.to, (cell, portal.piece.clone()));
                 let remaining = distance(&center(portal.to), &to.point)
                     .min(distance(&center(portal.to), &target_center));
                 open.push(Entry {

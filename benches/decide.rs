@@ -1,0 +1,177 @@
+//! Decision benchmark over the shared instance sets: median in-process time
+//! per set, cells, and growth along each scale-* set. Prints tables; with
+//! `--svg DIR` also writes growth plots. `cargo bench --bench decide`.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use chainsynth::product::{decide, DecideOptions};
+use chainsynth::spec::{self, Problem};
+
+fn median_ms(mut f: impl FnMut()) -> f64 {
+    let start = Instant::now();
+    f();
+    let once = start.elapsed().as_secs_f64();
+    let runs = ((0.05 / once.max(1e-7)) as usize).clamp(3, 2_000);
+    let mut times: Vec<f64> = (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            f();
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times[times.len() / 2]
+}
+
+fn load(dir: &Path) -> Vec<(String, Problem)> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    files.sort();
+    files
+        .into_iter()
+        .map(|f| {
+            let src = std::fs::read_to_string(&f).unwrap();
+            let name = f.file_stem().unwrap().to_string_lossy().into_owned();
+            let problem = spec::from_json(&name, &src).unwrap();
+            (name, problem)
+        })
+        .collect()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Writes a log-scale line plot of y against x as SVG.
+fn svg(path: &Path, title: &str, x_label: &str, points: &[(f64, f64)]) {
+    let (w, h, m) = (480.0, 300.0, 50.0);
+    let xmax = points.iter().map(|p| p.0).fold(1.0, f64::max);
+    let ys: Vec<f64> = points.iter().map(|p| p.1.max(1e-4).log10()).collect();
+    let (ymin, ymax) = (
+        ys.iter().copied().fold(f64::MAX, f64::min).floor(),
+        ys.iter().copied().fold(f64::MIN, f64::max).ceil().max(-3.0),
+    );
+    let ymax = if ymax <= ymin { ymin + 1.0 } else { ymax };
+    let px = |x: f64| m + x / xmax * (w - 2.0 * m);
+    let py = |y: f64| h - m - (y - ymin) / (ymax - ymin) * (h - 2.0 * m);
+    let mut s = format!("<svg xmlns='http://www.w3.org/2000/svg' width='{w}' height='{h}' font-family='sans-serif' font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n<text x='{}' y='18' text-anchor='middle' font-size='13'>{title}</text>\n", w / 2.0);
+    s.push_str(&format!("<line x1='{m}' y1='{}' x2='{}' y2='{}' stroke='black'/><line x1='{m}' y1='{m}' x2='{m}' y2='{}' stroke='black'/>\n", h - m, w - m, h - m, h - m));
+    for e in (ymin as i32)..=(ymax as i32) {
+        let y = py(e as f64);
+        s.push_str(&format!("<text x='{}' y='{}' text-anchor='end'>1e{e} ms</text><line x1='{m}' y1='{y}' x2='{}' y2='{y}' stroke='#ddd'/>\n", m - 4.0, y + 4.0, w - m));
+    }
+    s.push_str(&format!(
+        "<text x='{}' y='{}' text-anchor='middle'>{x_label}</text>\n",
+        w / 2.0,
+        h - 12.0
+    ));
+    let path_d: Vec<String> = points
+        .iter()
+        .zip(&ys)
+        .map(|(p, y)| format!("{:.1},{:.1}", px(p.0), py(*y)))
+        .collect();
+    s.push_str(&format!(
+        "<polyline fill='none' stroke='#1f77b4' stroke-width='2' points='{}'/>\n",
+        path_d.join(" ")
+    ));
+    for (p, y) in points.iter().zip(&ys) {
+        s.push_str(&format!("<circle cx='{:.1}' cy='{:.1}' r='3' fill='#1f77b4'/><text x='{:.1}' y='{}' text-anchor='middle'>{}</text>\n", px(p.0), py(*y), px(p.0), h - m + 14.0, p.0));
+    }
+    s.push_str("</svg>\n");
+    std::fs::write(path, s).unwrap();
+}
+
+fn main() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/instances");
+    let svg_dir = std::env::args()
+        .skip_while(|a| a != "--svg")
+        .nth(1)
+        .map(PathBuf::from);
+    let options = DecideOptions::default();
+    println!(
+        "{:<16} {:>5} {:>12} {:>12} {:>10}",
+        "set", "files", "median-ms", "max-ms", "max-cells"
+    );
+    for set in [
+        "mc-small",
+        "dense",
+        "scale-dims",
+        "scale-order",
+        "scale-goals",
+        "scale-obstacles",
+        "worlds",
+    ] {
+        let problems = load(&root.join(set));
+        let mut times = Vec::new();
+        let mut cells = 0;
+        for (_, p) in &problems {
+            times.push(median_ms(|| {
+                black_box(decide(black_box(p), &options));
+            }));
+            cells = cells.max(decide(p, &options).1.cells);
+        }
+        let max = times.iter().copied().fold(0.0, f64::max);
+        println!(
+            "{set:<16} {:>5} {:>12.4} {:>12.4} {cells:>10}",
+            problems.len(),
+            median(times),
+            max
+        );
+    }
+    // Growth along each scale-* set: median over seeds per parameter value.
+    for (set, prefix, label) in [
+        ("scale-dims", 'd', "output dimension"),
+        ("scale-goals", 'g', "goals"),
+        ("scale-obstacles", 'o', "obstacles"),
+        ("scale-order", 'r', "integrators"),
+    ] {
+        let problems = load(&root.join(set));
+        let mut by_value: std::collections::BTreeMap<u32, (Vec<f64>, usize, Vec<String>)> =
+            Default::default();
+        for (name, p) in &problems {
+            let value: u32 = name[1..name.find('-').unwrap()].parse().unwrap();
+            assert!(name.starts_with(prefix));
+            let (verdict, stats) = decide(p, &options);
+            let entry = by_value.entry(value).or_default();
+            entry.0.push(median_ms(|| {
+                black_box(decide(black_box(p), &options));
+            }));
+            entry.1 = entry.1.max(stats.cells);
+            entry.2.push(match verdict {
+                chainsynth::product::Realizability::Realizable(_) => "R".into(),
+                chainsynth::product::Realizability::Unrealizable(_) => "U".into(),
+                chainsynth::product::Realizability::Unknown(_) => "?".into(),
+            });
+        }
+        println!(
+            "\n{set}: {label:>16} {:>12} {:>12} {:>10}  answers",
+            "median-ms", "max-ms", "max-cells"
+        );
+        let mut points = Vec::new();
+        for (value, (times, cells, answers)) in by_value {
+            let max = times.iter().copied().fold(0.0, f64::max);
+            let med = median(times);
+            points.push((value as f64, med));
+            println!(
+                "{:>29} {med:>12.4} {max:>12.4} {cells:>10}  {}",
+                value,
+                answers.join("")
+            );
+        }
+        if let Some(dir) = &svg_dir {
+            std::fs::create_dir_all(dir).unwrap();
+            svg(
+                &dir.join(format!("{set}.svg")),
+                &format!("chainsynth check: {set}"),
+                label,
+                &points,
+            );
+        }
+    }
+}

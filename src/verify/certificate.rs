@@ -1,0 +1,253 @@
+//! Checks a `check` certificate against the problem, with plain arithmetic.
+
+use super::grid::{self, World};
+use crate::abstraction::Cell;
+use crate::certificate::Certificate;
+use crate::geometry::{BoxRegion, Shape};
+use crate::ltl::{negation_normal_form, simplify, Formula, Lasso, Letter};
+use crate::product::{Refutation, WitnessKind};
+use crate::spec::Problem;
+
+/// The outcome of checking a certificate.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CertificateCheck {
+    /// Every claim was checked and holds.
+    Valid,
+    /// A claim is false; the message says which.
+    Invalid(String),
+    /// The claim could not be checked here (too large, or outside box worlds).
+    Unchecked(String),
+}
+
+fn boxes_of(regions: &[crate::spec::Region]) -> Option<Vec<(&str, &BoxRegion)>> {
+    regions
+        .iter()
+        .map(|r| r.shape.as_box().map(|b| (r.name.as_str(), b)))
+        .collect()
+}
+
+/// Whether the relatively open cell meets the closed box (re-derived here).
+fn cell_meets(c: &Cell, b: &BoxRegion) -> bool {
+    (0..c.lo.len()).all(|j| {
+        if c.lo[j] < c.hi[j] {
+            b.lo[j] < c.hi[j] && c.lo[j] < b.hi[j]
+        } else {
+            b.lo[j] <= c.lo[j] && c.lo[j] <= b.hi[j]
+        }
+    })
+}
+
+fn cell_inside(c: &Cell, b: &BoxRegion) -> bool {
+    (0..c.lo.len()).all(|j| b.lo[j] <= c.lo[j] && c.hi[j] <= b.hi[j])
+}
+
+/// Whether `a` meets the closure of `b`.
+fn meets_closure(a: &Cell, b: &Cell) -> bool {
+    cell_meets(a, &BoxRegion::new(b.lo.clone(), b.hi.clone()))
+}
+
+fn adjacent(a: &Cell, b: &Cell) -> bool {
+    meets_closure(a, b) || meets_closure(b, a)
+}
+
+/// Whether the formula only asks to reach and recur to regions (re-derived:
+/// `G F p`, `F p`, and `G ψ` with ψ over obstacles true when none holds).
+fn reach_or_recur(f: &Formula, obstacles: &[&str]) -> bool {
+    let parts = match simplify(&negation_normal_form(f)) {
+        Formula::And(parts) => parts,
+        other => vec![other],
+    };
+    parts.iter().all(|p| match p {
+        Formula::True => true,
+        Formula::Finally(a) => matches!(**a, Formula::Atom(_)),
+        Formula::Globally(a) => match &**a {
+            Formula::Finally(b) => matches!(**b, Formula::Atom(_)),
+            psi => {
+                psi.is_propositional()
+                    && psi.atoms().iter().all(|x| obstacles.contains(&x.as_str()))
+                    && Lasso::new(vec![], vec![Letter::new()]).satisfies(psi)
+            }
+        },
+        _ => false,
+    })
+}
+
+/// Checks the certificate of an answer about `problem`.
+pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateCheck {
+    use CertificateCheck::*;
+    if cert.formula != problem.formula.to_string() {
+        return Invalid(format!(
+            "the certificate is for `{}`, not `{}`",
+            cert.formula, problem.formula
+        ));
+    }
+    let start = problem.start();
+    match (cert.verdict.as_str(), &cert.witness, &cert.refutation) {
+        ("REALIZABLE", Some(w), None) => {
+            let (Some(y), Some(regions), Some(obstacles)) = (
+                problem.workspace.as_box(),
+                boxes_of(&problem.regions),
+                boxes_of(&problem.obstacles),
+            ) else {
+                return Unchecked("the world has non-box regions".into());
+            };
+            if !problem.starts_at_rest() {
+                return Invalid("a realizable answer needs a start at rest".into());
+            }
+            let zero_inside = match &problem.input {
+                Shape::Box(b) => (0..b.dims()).all(|j| b.lo[j] < 0.0 && 0.0 < b.hi[j]),
+                Shape::Polytope(p) => p.k.iter().all(|&k| k > 0.0),
+            };
+            if !zero_inside {
+                return Invalid("a realizable answer needs 0 inside the input set".into());
+            }
+            if w.cycle.is_empty() || w.prefix.is_empty() {
+                return Invalid("the lasso has an empty prefix or cycle".into());
+            }
+            let d = problem.dims;
+            let all: Vec<&Cell> = w.prefix.iter().chain(&w.cycle).collect();
+            for (k, c) in all.iter().enumerate() {
+                if c.lo.len() != d
+                    || c.hi.len() != d
+                    || (0..d).any(|j| c.lo[j].partial_cmp(&c.hi[j]).is_none_or(|o| o.is_gt()))
+                {
+                    return Invalid(format!("cell {k} is malformed"));
+                }
+                if !cell_inside(c, y) {
+                    return Invalid(format!("cell {k} leaves the workspace"));
+                }
+                if let Some((name, _)) = obstacles.iter().find(|(_, o)| cell_meets(c, o)) {
+                    return Invalid(format!("cell {k} meets obstacle {name}"));
+                }
+            }
+            let first = &w.prefix[0];
+            let start_cell = Cell {
+                lo: start.to_vec(),
+                hi: start.to_vec(),
+            };
+            if !meets_closure(&start_cell, first) {
+                return Invalid("the lasso does not begin at the start".into());
+            }
+            let steps: Vec<(&Cell, &Cell)> = all
+                .windows(2)
+                .map(|p| (p[0], p[1]))
+                .chain(std::iter::once((
+                    *all.last().expect("non-empty"),
+                    &w.cycle[0],
+                )))
+                .collect();
+            if let Some(k) = steps.iter().position(|(a, b)| !adjacent(a, b)) {
+                return Invalid(format!("cells {k} and {} are not adjacent", k + 1));
+            }
+            // Only the regions the formula names can change its truth.
+            let atoms = problem.formula.atoms();
+            let regions: Vec<(&str, &BoxRegion)> = regions
+                .into_iter()
+                .filter(|(n, _)| atoms.contains(*n))
+                .collect();
+            let label = |c: &Cell| -> Letter {
+                regions
+                    .iter()
+                    .filter(|(_, b)| cell_inside(c, b))
+                    .map(|(n, _)| n.to_string())
+                    .collect()
+            };
+            let (prefix, cycle): (Vec<Letter>, Vec<Letter>) = match w.kind {
+                WitnessKind::Cells => {
+                    if let Some((k, (name, _))) = all.iter().enumerate().find_map(|(k, c)| {
+                        regions
+                            .iter()
+                            .find(|(_, b)| cell_meets(c, b) && !cell_inside(c, b))
+                            .map(|r| (k, r))
+                    }) {
+                        return Invalid(format!(
+                            "cell {k} is partly inside {name}, so it has no single label"
+                        ));
+                    }
+                    (
+                        w.prefix.iter().map(label).collect(),
+                        w.cycle.iter().map(label).collect(),
+                    )
+                }
+                WitnessKind::Visits => {
+                    let names: Vec<&str> = obstacles.iter().map(|(n, _)| *n).collect();
+                    if !reach_or_recur(&problem.formula, &names) {
+                        return Invalid("a visits witness needs a formula that only reaches and recurs to regions".into());
+                    }
+                    let points = |cells: &[Cell]| -> Vec<Letter> {
+                        cells.iter().filter(|c| c.lo == c.hi).map(label).collect()
+                    };
+                    let cycle = points(&w.cycle);
+                    if cycle.is_empty() {
+                        return Invalid("the cycle visits no point".into());
+                    }
+                    (points(&w.prefix), cycle)
+                }
+            };
+            if Lasso::new(prefix, cycle).satisfies(&problem.formula) {
+                Valid
+            } else {
+                Invalid("the lasso's word does not satisfy the formula".into())
+            }
+        }
+        ("UNREALIZABLE", None, Some(r)) => verify_refutation(problem, r),
+        ("UNKNOWN", None, None) => Unchecked("an unknown answer claims nothing".into()),
+        _ => Invalid("the certificate's verdict and evidence do not match".into()),
+    }
+}
+
+fn verify_refutation(problem: &Problem, r: &Refutation) -> CertificateCheck {
+    use CertificateCheck::*;
+    let start = problem.start();
+    let obstacle = |name: &str| problem.obstacles.iter().find(|o| o.name == name);
+    match r {
+        Refutation::StartOutsideWorkspace => match &problem.workspace {
+            Shape::Box(y) if !y.contains(start) => Valid,
+            Shape::Box(_) => Invalid("the start lies in the workspace".into()),
+            Shape::Polytope(_) => Unchecked("the workspace is not a box".into()),
+        },
+        Refutation::StartInObstacle { obstacle: name } => match obstacle(name).map(|o| &o.shape) {
+            Some(Shape::Box(b)) if b.contains(start) => Valid,
+            Some(Shape::Box(_)) => Invalid(format!("the start is not in {name}")),
+            Some(Shape::Polytope(p)) => {
+                let slack =
+                    p.h.iter()
+                        .zip(&p.k)
+                        .map(|(row, k)| row.iter().zip(start).map(|(a, b)| a * b).sum::<f64>() - k)
+                        .fold(f64::NEG_INFINITY, f64::max);
+                if slack < -1e-9 {
+                    Valid
+                } else {
+                    Unchecked(format!(
+                        "the start is too near the boundary of {name} to decide in floating point"
+                    ))
+                }
+            }
+            None => Invalid(format!("{name} is not an obstacle of the problem")),
+        },
+        _ => {
+            // The other refutations are re-decided on the full grid.
+            let (Some(y), Some(regions), Some(obstacles)) = (
+                problem.workspace.as_box(),
+                boxes_of(&problem.regions),
+                boxes_of(&problem.obstacles),
+            ) else {
+                return Unchecked("the world has non-box regions".into());
+            };
+            let world = World {
+                workspace: y,
+                regions,
+                obstacles: obstacles.iter().map(|o| o.1).collect(),
+                start,
+            };
+            match grid::realizable(&world, &problem.formula) {
+                Some(false) => Valid,
+                Some(true) => Invalid("a run satisfying the formula exists".into()),
+                None => Unchecked(format!(
+                    "the grid is too large to re-check (over {} cells)",
+                    grid::LIMIT
+                )),
+            }
+        }
+    }
+}

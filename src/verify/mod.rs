@@ -1,0 +1,8 @@
+//! Independent checks: of `check` certificates and of run reports. Nothing
+//! here calls the code whose results it checks; labels, freedom, adjacency and
+//! cover tests are re-derived from the regions with plain arithmetic.
+
+mod certificate;
+mod grid;
+
+pub use certificate::{verify_certificate, CertificateCheck};
