@@ -84,9 +84,10 @@ impl Problem {
 
     /// Errors for each proposition occurrence that names no region.
     fn unknown_atoms(&self, atoms: &[(String, Span)]) -> Vec<SpecError> {
+        let declared: std::collections::HashSet<&str> = self.names().collect();
         atoms
             .iter()
-            .filter(|(name, _)| !self.names().any(|n| n == name))
+            .filter(|(name, _)| !declared.contains(name.as_str()))
             .map(|(name, span)| {
                 let mut e = SpecError::new(
                     SpecErrorKind::UnknownRegion,

@@ -564,13 +564,10 @@ impl Parser {
         };
         let mut regions = Vec::new();
         let mut obstacles = Vec::new();
+        let mut declared = std::collections::HashSet::new();
         for (name, span, set, obstacle) in draft.regions {
             check_dims(&set, &format!("`{name}`"), &mut errors);
-            if regions
-                .iter()
-                .chain(&obstacles)
-                .any(|r: &Region| r.name == name)
-            {
+            if !declared.insert(name.clone()) {
                 errors.push(
                     SpecError::new(
                         SpecErrorKind::DuplicateName,
