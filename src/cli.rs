@@ -68,6 +68,28 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         certificate: Option<PathBuf>,
     },
+    /// Decide, plan, control, simulate and verify; prints a summary.
+    Synth {
+        #[command(flatten)]
+        problem: ProblemArgs,
+        #[command(flatten)]
+        limits: Limits,
+        /// Write the run report (benchmark trial record plus chainsynth's fields).
+        #[arg(short, long, value_name = "RUN.json")]
+        output: Option<PathBuf>,
+        /// Write a picture of the run.
+        #[arg(long, value_name = "PLOT.svg")]
+        svg: Option<PathBuf>,
+        /// Stepping model of the simulation and the report's rows.
+        #[arg(long, value_enum, default_value = "euler")]
+        model: ModelArg,
+        /// Complete cycles to simulate.
+        #[arg(long, default_value_t = 2)]
+        cycles: usize,
+        /// Simulated seconds instead of a number of cycles.
+        #[arg(long, value_name = "SECONDS")]
+        duration: Option<f64>,
+    },
     /// Translate an LTL formula into an automaton (HOA v1 by default).
     Translate {
         /// The formula (Spot or SPIN syntax); omit it with --from.
@@ -85,11 +107,11 @@ enum Command {
         #[arg(long)]
         buchi: bool,
     },
-    /// Check a certificate written by `check --certificate` against its problem.
+    /// Check a run report (from `synth -o`) or a certificate (from `check --certificate`).
     Verify {
         #[command(flatten)]
         problem: ProblemArgs,
-        /// The certificate.
+        /// The run report or certificate.
         evidence: PathBuf,
     },
     /// Print a spec file (or JSON instance) in canonical spec form.
@@ -100,6 +122,14 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ModelArg {
+    /// The benchmark's forward Euler stepping.
+    Euler,
+    /// The exact zero-order hold.
+    Zoh,
 }
 
 /// Runs the command line and returns the exit status.
@@ -271,16 +301,76 @@ fn run(command: Command) -> Result<i32, Failure> {
             }
             Ok(0)
         }
+        Command::Synth {
+            problem,
+            limits,
+            output,
+            svg,
+            model,
+            cycles,
+            duration,
+        } => {
+            let p = load_with_formula(&problem)?;
+            let model = match model {
+                ModelArg::Euler => crate::control::Model::Euler,
+                ModelArg::Zoh => crate::control::Model::Zoh,
+            };
+            if let Some(t) = duration {
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(Failure::BadInput(format!(
+                        "error: --duration must be a positive number of seconds, not {t}"
+                    )));
+                }
+            }
+            let options = crate::synth::SynthOptions {
+                decide: decide_options(&limits)?,
+                sim: crate::sim::SimOptions {
+                    model,
+                    cycles: cycles.max(1),
+                    duration,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
+            let run = crate::synth::synthesize(&p, &options);
+            say(&summary(&run));
+            if let Some(path) = output {
+                let report = crate::report::run_report(&p, &run, model);
+                write_atomically(&path, report.to_string().as_bytes()).map_err(|e| {
+                    Failure::BadInput(format!("error: cannot write {}: {e}", path.display()))
+                })?;
+            }
+            if let Some(path) = svg {
+                write_atomically(&path, crate::report::picture(&p, &run).as_bytes()).map_err(
+                    |e| Failure::BadInput(format!("error: cannot write {}: {e}", path.display())),
+                )?;
+            }
+            Ok(match (&run.verdict, &run.failure) {
+                (Realizability::Realizable(_), Some(_)) => EXIT_INTERNAL,
+                (Realizability::Realizable(_), None) => EXIT_REALIZABLE,
+                (Realizability::Unrealizable(_), _) => EXIT_UNREALIZABLE,
+                (Realizability::Unknown(_), _) => EXIT_UNKNOWN,
+            })
+        }
         Command::Verify { problem, evidence } => {
             let p = load_with_formula(&problem)?;
             let text = read_text(&evidence).map_err(Failure::BadInput)?;
+            let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+                Failure::BadInput(format!(
+                    "error: {}:{}:{}: invalid JSON: {e}",
+                    evidence.display(),
+                    e.line(),
+                    e.column()
+                ))
+            })?;
+            if value.get("trajectory").is_some() {
+                return verify_run(&p, &evidence, value);
+            }
             let cert: crate::certificate::Certificate =
-                serde_json::from_str(&text).map_err(|e| {
+                serde_json::from_value(value).map_err(|e| {
                     Failure::BadInput(format!(
-                        "error: {}:{}:{}: not a chainsynth certificate: {e}",
-                        evidence.display(),
-                        e.line(),
-                        e.column()
+                        "error: {}: not a chainsynth certificate or run report: {e}",
+                        evidence.display()
                     ))
                 })?;
             Ok(match crate::verify::verify_certificate(&p, &cert) {
@@ -311,6 +401,124 @@ fn run(command: Command) -> Result<i32, Failure> {
             Ok(0)
         }
     }
+}
+
+/// The summary `synth` prints.
+fn summary(run: &crate::synth::Run) -> String {
+    let t = &run.timings;
+    let mut out = format!(
+        "{}\n{}\ntimings: decide {:.3} ms, plan {:.3} ms, control {:.3} ms, simulate {:.3} ms, verify {:.3} ms\n",
+        crate::report::verdict_word(&run.verdict),
+        run.reason,
+        t.decide_ms,
+        t.plan_ms,
+        t.control_ms,
+        t.simulate_ms,
+        t.verify_ms
+    );
+    if let Some(p) = &run.polyline {
+        out.push_str(&format!(
+            "plan: {} waypoints ({} in the prefix, {} in the cycle), {} certified segments{}\n",
+            p.prefix.len() + p.cycle.len(),
+            p.prefix.len(),
+            p.cycle.len(),
+            p.certificates.len(),
+            if p.optimized {
+                ", placed by the SOCP"
+            } else {
+                ", at cell centres (the SOCP did not solve)"
+            }
+        ));
+    }
+    if let Some(g) = &run.gain {
+        out.push_str(&format!(
+            "control: LQR residual {:.1e}, closed-loop spectral radius {:.6}\n",
+            g.residual, g.spectral_radius
+        ));
+    }
+    if let Some(c) = &run.check {
+        match (c.all_visited_at.first(), c.cycle_time) {
+            (Some(first), Some((lo, hi))) => out.push_str(&format!(
+                "cycle time: first {first:.2} s, min {lo:.2} s, max {hi:.2} s\n"
+            )),
+            _ => out.push_str("cycle time: no region to visit\n"),
+        }
+        out.push_str(&format!(
+            "verification: {} ({} violations, formula {})\n",
+            if c.passed() { "passed" } else { "FAILED" },
+            c.violations.len(),
+            match c.formula_holds {
+                Some(true) => "holds",
+                Some(false) => "does not hold",
+                None => "not evaluated",
+            }
+        ));
+    }
+    if let Some(f) = &run.failure {
+        out.push_str(&format!("failure: {f}\n"));
+    }
+    out
+}
+
+/// `verify FILE RUN.json`: re-checks the trajectory of a run report.
+fn verify_run(p: &Problem, path: &Path, value: serde_json::Value) -> Result<i32, Failure> {
+    let bad = |m: String| Failure::BadInput(format!("error: {}: {m}", path.display()));
+    let file: crate::report::RunFile =
+        serde_json::from_value(value).map_err(|e| bad(format!("not a run report: {e}")))?;
+    if file.chainsynth.formula != p.formula.to_string() {
+        return Err(bad(format!(
+            "the run is for `{}`, not `{}`",
+            file.chainsynth.formula, p.formula
+        )));
+    }
+    if !(file.chainsynth.dt.is_finite() && file.chainsynth.dt > 0.0) {
+        return Err(bad("dt must be a positive number".into()));
+    }
+    let (states, inputs) =
+        crate::report::split_rows(&file.trajectory, p.dims, p.order).map_err(bad)?;
+    let stepping = match file.chainsynth.model {
+        crate::control::Model::Euler => crate::verify::Stepping::Euler,
+        crate::control::Model::Zoh => crate::verify::Stepping::Zoh,
+    };
+    let cycles = file.chainsynth.cycle_starts.unwrap_or_default();
+    let check = crate::verify::verify_trajectory(
+        p,
+        &states,
+        &inputs,
+        file.chainsynth.dt,
+        stepping,
+        &cycles,
+    );
+    let mut out = String::from(if check.passed() {
+        "VALID\n"
+    } else {
+        "INVALID\n"
+    });
+    for v in check.violations.iter().take(10) {
+        out.push_str(&format!("sample {}: {}\n", v.sample, v.what));
+    }
+    if check.violations.len() > 10 {
+        out.push_str(&format!(
+            "... and {} more violations\n",
+            check.violations.len() - 10
+        ));
+    }
+    if check.formula_holds == Some(false) {
+        out.push_str("the formula does not hold on the run's word\n");
+    }
+    if check.passed() {
+        out.push_str(&format!(
+            "{} samples: no violation; formula {}\n",
+            states.len(),
+            if check.formula_holds == Some(true) {
+                "holds"
+            } else {
+                "not evaluated (no complete cycle)"
+            }
+        ));
+    }
+    say(&out);
+    Ok(if check.passed() { 0 } else { EXIT_UNREALIZABLE })
 }
 
 /// Writes to standard output; a closed pipe (as with `| head`) is not an error.

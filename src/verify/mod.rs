@@ -4,5 +4,7 @@
 
 mod certificate;
 mod grid;
+mod trajectory;
 
 pub use certificate::{verify_certificate, CertificateCheck};
+pub use trajectory::{verify_trajectory, Stepping, TrajectoryCheck, Violation};

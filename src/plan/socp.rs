@@ -1,0 +1,135 @@
+//! The shortest polyline through a chain of boxes, as a second-order-cone
+//! program solved by Clarabel:
+//!
+//! ```text
+//! minimise  sum_k t_k
+//! subject to  ||w_{k+1} - w_k|| <= t_k,   lo_k <= w_k <= hi_k
+//! ```
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+
+use crate::geometry::BoxRegion;
+
+/// Waypoints, one per box, for the shortest polyline; `None` unless Clarabel
+/// reports `Solved` (an almost-solved answer is not trusted).
+pub(super) fn shortest_path(boxes: &[BoxRegion]) -> Option<Vec<Vec<f64>>> {
+    let n = boxes.len();
+    if n < 2 {
+        return Some(boxes.iter().map(BoxRegion::center).collect());
+    }
+    let d = boxes[0].dims();
+    let point_vars = n * d;
+    let vars = point_vars + (n - 1);
+    let w = |k: usize, j: usize| k * d + j;
+    let t = |k: usize| point_vars + k;
+    // Rows as (row, column, value); cones in order: zero, nonnegative, SOCs.
+    let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
+    let mut b: Vec<f64> = Vec::new();
+    let mut row = 0;
+    let mut zero_rows = 0;
+    for (k, bx) in boxes.iter().enumerate() {
+        for j in 0..d {
+            if bx.lo[j] == bx.hi[j] {
+                triplets.push((row, w(k, j), 1.0));
+                b.push(bx.lo[j]);
+                row += 1;
+                zero_rows += 1;
+            }
+        }
+    }
+    let mut nonnegative_rows = 0;
+    for (k, bx) in boxes.iter().enumerate() {
+        for j in 0..d {
+            if bx.lo[j] < bx.hi[j] {
+                triplets.push((row, w(k, j), 1.0));
+                b.push(bx.hi[j]);
+                triplets.push((row + 1, w(k, j), -1.0));
+                b.push(-bx.lo[j]);
+                row += 2;
+                nonnegative_rows += 2;
+            }
+        }
+    }
+    let mut cones = Vec::new();
+    if zero_rows > 0 {
+        cones.push(SupportedConeT::ZeroConeT(zero_rows));
+    }
+    if nonnegative_rows > 0 {
+        cones.push(SupportedConeT::NonnegativeConeT(nonnegative_rows));
+    }
+    for k in 0..n - 1 {
+        triplets.push((row, t(k), -1.0));
+        b.push(0.0);
+        for j in 0..d {
+            triplets.push((row + 1 + j, w(k + 1, j), -1.0));
+            triplets.push((row + 1 + j, w(k, j), 1.0));
+            b.push(0.0);
+        }
+        row += d + 1;
+        cones.push(SupportedConeT::SecondOrderConeT(d + 1));
+    }
+    let a = csc(row, vars, &mut triplets);
+    let p = CscMatrix::<f64>::zeros((vars, vars));
+    let mut q = vec![0.0; vars];
+    for k in 0..n - 1 {
+        q[t(k)] = 1.0;
+    }
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(100)
+        .build()
+        .ok()?;
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
+    solver.solve();
+    if solver.solution.status != SolverStatus::Solved {
+        return None;
+    }
+    let x = &solver.solution.x;
+    if x.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    Some(
+        (0..n)
+            .map(|k| (0..d).map(|j| x[w(k, j)]).collect())
+            .collect(),
+    )
+}
+
+/// A compressed-sparse-column matrix from triplets (sorted here).
+fn csc(rows: usize, cols: usize, triplets: &mut [(usize, usize, f64)]) -> CscMatrix<f64> {
+    triplets.sort_by_key(|&(r, c, _)| (c, r));
+    let mut colptr = vec![0; cols + 1];
+    for &(_, c, _) in triplets.iter() {
+        colptr[c + 1] += 1;
+    }
+    for c in 0..cols {
+        colptr[c + 1] += colptr[c];
+    }
+    let rowval = triplets.iter().map(|t| t.0).collect();
+    let nzval = triplets.iter().map(|t| t.2).collect();
+    CscMatrix::new(rows, cols, colptr, rowval, nzval)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shortest_path_through_two_boxes_matches_geometry() {
+        // From (0, 0) through the box [2, 3] x [1, 4] to (5, 0): the best
+        // point in the box is (2.5, 1), length 2 * sqrt(2.5^2 + 1).
+        let boxes = vec![
+            BoxRegion::new(vec![0.0, 0.0], vec![0.0, 0.0]),
+            BoxRegion::new(vec![2.0, 1.0], vec![3.0, 4.0]),
+            BoxRegion::new(vec![5.0, 0.0], vec![5.0, 0.0]),
+        ];
+        let w = shortest_path(&boxes).unwrap();
+        assert!(
+            (w[1][0] - 2.5).abs() < 1e-5 && (w[1][1] - 1.0).abs() < 1e-5,
+            "{w:?}"
+        );
+    }
+}

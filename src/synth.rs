@@ -1,0 +1,191 @@
+//! The facade that chains the stages: decide, plan, control, simulate,
+//! verify. The CLI and the trial runner both call it, so the orchestration
+//! exists once.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use crate::control::{discretize, lqr, Gain, Model};
+use crate::plan::{plan, PlanOptions, Polyline};
+use crate::product::{decide, reason, DecideOptions, DecisionStats, Realizability, Witness};
+use crate::sim::{simulate, SimOptions, Trajectory};
+use crate::spec::Problem;
+use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
+
+/// Options for [`synthesize`].
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SynthOptions {
+    /// Limits of the decision.
+    pub decide: DecideOptions,
+    /// Waypoint placement.
+    pub plan: PlanOptions,
+    /// Simulation.
+    pub sim: SimOptions,
+    /// Whether to simulate and verify (off: decide, plan and control only).
+    pub skip_simulation: bool,
+}
+
+/// Wall-clock time of each stage, in milliseconds.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Timings {
+    /// Realizability decision.
+    pub decide_ms: f64,
+    /// Waypoints and certificates.
+    pub plan_ms: f64,
+    /// Riccati solve.
+    pub control_ms: f64,
+    /// Closed-loop simulation.
+    pub simulate_ms: f64,
+    /// Independent verification.
+    pub verify_ms: f64,
+}
+
+impl Timings {
+    /// Time from receiving the problem to the first input (decide, plan, control), in seconds.
+    pub fn decision_seconds(&self) -> f64 {
+        (self.decide_ms + self.plan_ms + self.control_ms) / 1e3
+    }
+}
+
+/// Everything a synthesis run produced.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The answer.
+    pub verdict: Realizability,
+    /// Its one-sentence reason.
+    pub reason: String,
+    /// Sizes seen while deciding.
+    pub stats: DecisionStats,
+    /// The certified polyline (realizable answers).
+    pub polyline: Option<Polyline>,
+    /// The LQR gain (realizable answers).
+    pub gain: Option<Gain>,
+    /// The simulated trajectory.
+    pub trajectory: Option<Trajectory>,
+    /// The independent check of the trajectory.
+    pub check: Option<TrajectoryCheck>,
+    /// Why a realizable answer produced no verified run, if it did not.
+    pub failure: Option<String>,
+    /// Stage timings.
+    pub timings: Timings,
+    /// Sample period used.
+    pub dt: f64,
+}
+
+impl Run {
+    /// The witness of a realizable answer.
+    pub fn witness(&self) -> Option<&Witness> {
+        match &self.verdict {
+            Realizability::Realizable(w) => Some(w),
+            _ => None,
+        }
+    }
+}
+
+/// The sample period when the problem gives none (continuous time).
+pub const DEFAULT_PERIOD: f64 = 0.01;
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+/// Decides, and for a realizable answer plans, controls, simulates and verifies.
+///
+/// # Example
+/// ```
+/// let p = chainsynth::spec::parse("s", "system { dims 1 order 2 input box [-1, 1] period 0.05 }
+///     workspace box [-10, 10]  region goal = box [3, 4]  init [0]  spec G F goal").unwrap();
+/// let run = chainsynth::synth::synthesize(&p, &Default::default());
+/// assert!(run.check.unwrap().passed());
+/// ```
+pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
+    let dt = problem.period.unwrap_or(DEFAULT_PERIOD);
+    let started = Instant::now();
+    let (verdict, stats) = decide(problem, &options.decide);
+    let mut timings = Timings {
+        decide_ms: ms(started),
+        ..Timings::default()
+    };
+    let mut run = Run {
+        reason: reason(&verdict, problem),
+        verdict,
+        stats,
+        polyline: None,
+        gain: None,
+        trajectory: None,
+        check: None,
+        failure: None,
+        timings: timings.clone(),
+        dt,
+    };
+    let Realizability::Realizable(witness) = &run.verdict else {
+        return run;
+    };
+    let obstacles: Vec<_> = problem
+        .obstacles
+        .iter()
+        .filter_map(|o| o.shape.as_box().cloned())
+        .collect();
+    let started = Instant::now();
+    let polyline = plan(witness, &obstacles, &options.plan);
+    timings.plan_ms = ms(started);
+    let started = Instant::now();
+    let (a, b) = discretize(problem.order, dt, options.sim.model);
+    let gain = lqr(&a, &b, 1.0, 1.0);
+    timings.control_ms = ms(started);
+    run.timings = timings.clone();
+    let (polyline, gain) = match (polyline, gain) {
+        (Ok(p), Ok(g)) => (p, g),
+        (Err(e), _) => {
+            run.failure = Some(e.to_string());
+            return run;
+        }
+        (_, Err(e)) => {
+            run.failure = Some(e.to_string());
+            return run;
+        }
+    };
+    if !options.skip_simulation {
+        let started = Instant::now();
+        let trajectory = simulate(
+            &polyline,
+            &problem.init,
+            &problem.input,
+            problem.order,
+            dt,
+            &gain,
+            &options.sim,
+        );
+        timings.simulate_ms = ms(started);
+        let started = Instant::now();
+        let stepping = match options.sim.model {
+            Model::Euler => Stepping::Euler,
+            Model::Zoh => Stepping::Zoh,
+        };
+        let check = verify_trajectory(
+            problem,
+            &trajectory.states,
+            &trajectory.inputs,
+            dt,
+            stepping,
+            &trajectory.cycle_starts,
+        );
+        timings.verify_ms = ms(started);
+        if !check.passed() {
+            run.failure = Some(match check.violations.first() {
+                Some(v) => format!("verification failed at sample {}: {}", v.sample, v.what),
+                None => {
+                    "verification failed: the formula does not hold on the simulated run".into()
+                }
+            });
+        }
+        run.trajectory = Some(trajectory);
+        run.check = Some(check);
+    }
+    run.polyline = Some(polyline);
+    run.gain = Some(gain);
+    run.timings = timings;
+    run
+}
