@@ -129,7 +129,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
         .filter_map(|o| o.shape.as_box().cloned())
         .collect();
     let started = Instant::now();
-    let polyline = plan(witness, &obstacles, &options.plan);
+    let polyline = plan(witness, problem.start(), &obstacles, &options.plan);
     timings.plan_ms = ms(started);
     let started = Instant::now();
     let (a, b) = discretize(problem.order, dt, options.sim.model);

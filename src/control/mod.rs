@@ -101,7 +101,7 @@ impl Profile {
         if block >= self.order {
             return 0.0;
         }
-        let sign = if block % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if block.is_multiple_of(2) { 1.0 } else { -1.0 };
         sign * binomial(self.order - 1, block) * self.amplitude
     }
 }

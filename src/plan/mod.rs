@@ -108,7 +108,7 @@ fn waypoint_box(cell: &Cell, margin: f64) -> BoxRegion {
             let m = margin.min((cell.hi[j] - cell.lo[j]) / 4.0);
             lo[j] = cell.lo[j] + m;
             hi[j] = cell.hi[j] - m;
-            if !(lo[j] < hi[j]) {
+            if lo[j] >= hi[j] || lo[j].is_nan() || hi[j].is_nan() {
                 let mid = cell.lo[j] + (cell.hi[j] - cell.lo[j]) / 2.0;
                 lo[j] = mid;
                 hi[j] = mid;
@@ -127,7 +127,7 @@ fn transition(a: &Cell, b: &Cell) -> Option<Cell> {
         if a.is_open(j) {
             lo[j] = a.lo[j].max(b.lo[j]);
             hi[j] = a.hi[j].min(b.hi[j]);
-            if !(lo[j] < hi[j]) {
+            if lo[j] >= hi[j] || lo[j].is_nan() || hi[j].is_nan() {
                 return None;
             }
         } else if !(b.lo[j] <= a.lo[j] && a.lo[j] <= b.hi[j]) {
@@ -172,6 +172,8 @@ fn anchors(cells: &[Cell], kind: WitnessKind) -> (Vec<Anchor>, Vec<usize>) {
 ///
 /// # Arguments
 /// * `witness`: the lasso of free cells from `product::decide`.
+/// * `start`: the start position (it lies in the closure of the first cell).
+/// * `start`: the start position (it lies in the witness's first cell).
 /// * `obstacles`: the obstacle boxes (for shortcuts and certificates).
 /// * `options`: margins and whether to optimise.
 ///
@@ -184,11 +186,22 @@ fn anchors(cells: &[Cell], kind: WitnessKind) -> (Vec<Anchor>, Vec<usize>) {
 /// quadratic in the number of waypoints times the number of obstacles.
 pub fn plan(
     witness: &Witness,
+    start: &[f64],
     obstacles: &[BoxRegion],
     options: &PlanOptions,
 ) -> Result<Polyline, PlanError> {
-    // One chain: prefix, cycle, and the cycle's first cell again to close it.
-    let mut cells = witness.prefix.clone();
+    // One chain from the start position itself: prefix, cycle, and the
+    // cycle's first cell again to close it.
+    let start_cell = Cell {
+        lo: start.to_vec(),
+        hi: start.to_vec(),
+    };
+    let mut cells = Vec::new();
+    if witness.prefix.first() != Some(&start_cell) {
+        cells.push(start_cell);
+    }
+    let prefix_len = cells.len() + witness.prefix.len();
+    cells.extend(witness.prefix.iter().cloned());
     cells.extend(witness.cycle.iter().cloned());
     cells.push(witness.cycle[0].clone());
     let (chain, at) = anchors(&cells, witness.kind);
@@ -207,12 +220,12 @@ pub fn plan(
     };
     // Exactly inside the boxes: the solver is accurate only to its tolerance.
     for (p, b) in points.iter_mut().zip(&boxes) {
-        for j in 0..p.len() {
-            p[j] = p[j].clamp(b.lo[j], b.hi[j]);
+        for (j, v) in p.iter_mut().enumerate() {
+            *v = v.clamp(b.lo[j], b.hi[j]);
         }
     }
     // The cycle runs from the anchor of its first cell back to the same point.
-    let split = at[witness.prefix.len()];
+    let split = at[prefix_len];
     let end = chain.len() - 1;
     points[end] = points[split].clone();
     let nodes: Vec<Node> = points

@@ -1,7 +1,7 @@
 //! The full product of the automaton with cells of every dimension, its
 //! emptiness check (iterative Tarjan) and lasso extraction.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::HashMap;
 use std::time::Instant;
 
 use super::{DecideOptions, DecisionStats, Realizability, Refutation, Witness, WitnessKind};
@@ -49,15 +49,29 @@ pub(super) fn decide(
     let start = complex.locate(problem.start())[0];
     let product = explore(&automaton, &complex, &region_of, start, options)?;
     stats.product_states = product.states.len();
-    match accepting_lasso(&product, automaton.acceptance_sets) {
+    let d = workspace.dims();
+    // Faces cost more than open cells, and faces on the boundary of Y more
+    // again: moving along such a face is what rounding cannot follow.
+    let on_boundary = |c: &crate::abstraction::Cell| {
+        (0..d).any(|j| !c.is_open(j) && (c.lo[j] == workspace.lo[j] || c.lo[j] == workspace.hi[j]))
+    };
+    let cost: Vec<u64> = product
+        .states
+        .iter()
+        .map(|&(c, _)| {
+            let cell = &complex.cells[c].cell;
+            1 + 1000 * (d - cell.dimension()) as u64 + if on_boundary(cell) { 10_000 } else { 0 }
+        })
+        .collect();
+    match accepting_lasso(&product, automaton.acceptance_sets, &cost) {
         Some((prefix, cycle)) => {
             let cells = |nodes: Vec<usize>| {
-                let mut out: Vec<_> = nodes
+                let mut ids: Vec<usize> = nodes.into_iter().map(|n| product.states[n].0).collect();
+                ids.dedup();
+                deepen(&complex, &ids)
                     .into_iter()
-                    .map(|n| complex.cells[product.states[n].0].cell.clone())
-                    .collect();
-                out.dedup();
-                out
+                    .map(|c| complex.cells[c].cell.clone())
+                    .collect::<Vec<_>>()
             };
             let (prefix, mut cycle) = (cells(prefix), cells(cycle));
             if cycle.len() > 1 && cycle.first() == cycle.last() {
@@ -134,7 +148,15 @@ fn explore(
 /// A path from the initial state into an accepting SCC, and a cycle in it that
 /// takes every acceptance mark; both as product-state sequences. The cycle
 /// starts at the prefix's last state and ends at that state again.
-fn accepting_lasso(product: &Product, sets: usize) -> Option<(Vec<usize>, Vec<usize>)> {
+///
+/// Entering a state costs more the lower its cell's dimension, so the lasso
+/// runs through open cells and uses faces only where the formula needs them
+/// (a trajectory that must stay on a face is fragile under rounding).
+fn accepting_lasso(
+    product: &Product,
+    sets: usize,
+    cost: &[u64],
+) -> Option<(Vec<usize>, Vec<usize>)> {
     let adjacency: Vec<Vec<usize>> = product
         .edges
         .iter()
@@ -158,60 +180,111 @@ fn accepting_lasso(product: &Product, sets: usize) -> Option<(Vec<usize>, Vec<us
             .is_some_and(|m| (0..sets).all(|s| m.contains(s)))
     })?;
     let inside = |v: usize| components.of[v] == accepting;
-    let prefix = bfs(product, &[0], |_| true, |w, _| inside(w))?;
+    let prefix = if inside(0) {
+        vec![0]
+    } else {
+        cheapest_path(product, 0, cost, |_| true, |w, _| inside(w))?
+    };
     let entry = *prefix.last().expect("a path has a node");
     // Take each mark in turn inside the component, then return to the entry.
     let mut cycle = vec![entry];
     let mut here = entry;
     for s in 0..sets {
-        let path = bfs(product, &[here], inside, |_, marks| marks.contains(s))?;
+        let path = cheapest_path(product, here, cost, inside, |_, marks| marks.contains(s))?;
         here = *path.last().expect("a path has a node");
         cycle.extend_from_slice(&path[1..]);
     }
-    let back = bfs(product, &[here], inside, |w, _| w == entry)?;
+    let back = cheapest_path(product, here, cost, inside, |w, _| w == entry)?;
     cycle.extend_from_slice(&back[1..]);
     Some((prefix, cycle))
 }
 
-/// Shortest path (in edges, at least one when the source is not already a
-/// target of an edge) from `sources` whose last edge satisfies `target`,
-/// using only states allowed by `allowed`. The path lists states, source first.
-fn bfs(
+/// The cheapest path of at least one edge from `source` whose last edge
+/// satisfies `target`, through states allowed by `allowed`; entering a state
+/// costs `cost[state]`. The path lists states, source first.
+fn cheapest_path(
     product: &Product,
-    sources: &[usize],
+    source: usize,
+    cost: &[u64],
     allowed: impl Fn(usize) -> bool,
     target: impl Fn(usize, &Marks) -> bool,
 ) -> Option<Vec<usize>> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let mut distance: HashMap<usize, u64> = HashMap::from([(source, 0)]);
     let mut parent: HashMap<usize, usize> = HashMap::new();
-    let mut queue: VecDeque<usize> = sources.iter().copied().collect();
-    let mut seen: std::collections::HashSet<usize> = sources.iter().copied().collect();
-    // The prefix search may end at a source itself.
-    if let Some(&s) = sources
-        .iter()
-        .find(|&&s| target(s, &Marks::new()) && sources.len() == 1 && sources[0] == 0)
-    {
-        return Some(vec![s]);
-    }
-    while let Some(v) = queue.pop_front() {
+    let mut heap = BinaryHeap::from([Reverse((0u64, source))]);
+    let mut best: Option<(u64, usize, usize)> = None;
+    while let Some(Reverse((d, v))) = heap.pop() {
+        if best.is_some_and(|(b, _, _)| d >= b) {
+            break;
+        }
+        if distance.get(&v).is_some_and(|&known| d > known) {
+            continue;
+        }
         for (w, marks) in &product.edges[v] {
             if !allowed(*w) {
                 continue;
             }
-            if target(*w, marks) {
-                let mut path = vec![*w, v];
-                let mut at = v;
-                while let Some(&p) = parent.get(&at) {
-                    path.push(p);
-                    at = p;
-                }
-                path.reverse();
-                return Some(path);
+            let next = d + cost[*w];
+            if target(*w, marks) && best.is_none_or(|(b, _, _)| next < b) {
+                best = Some((next, v, *w));
             }
-            if seen.insert(*w) {
+            if distance.get(w).is_none_or(|&known| next < known) {
+                distance.insert(*w, next);
                 parent.insert(*w, v);
-                queue.push_back(*w);
+                heap.push(Reverse((next, *w)));
             }
         }
     }
-    None
+    let (_, last, end) = best?;
+    let mut path = vec![end, last];
+    let mut at = last;
+    while at != source {
+        at = parent[&at];
+        path.push(at);
+    }
+    path.reverse();
+    Some(path)
+}
+
+/// Makes visits robust: after a lower-dimensional cell whose label its
+/// neighbours in the lasso lack, go into an adjacent cell of higher dimension
+/// with the same label and back. The word changes only by stuttering, so the
+/// lasso still satisfies the formula, and the visit no longer hinges on a
+/// sample landing exactly on a face.
+fn deepen(complex: &CellComplex, ids: &[usize]) -> Vec<usize> {
+    let mut out = Vec::with_capacity(ids.len());
+    for (k, &c) in ids.iter().enumerate() {
+        out.push(c);
+        let info = &complex.cells[c];
+        let d = info.cell.dims();
+        if info.cell.dimension() == d {
+            continue;
+        }
+        let label = &info.label;
+        let differs =
+            |other: Option<&usize>| other.is_none_or(|&o| complex.cells[o].label != *label);
+        if !(differs(k.checked_sub(1).and_then(|p| ids.get(p))) || differs(ids.get(k + 1))) {
+            continue;
+        }
+        let closure = info.cell.closure();
+        let deeper = complex
+            .neighbours(c)
+            .into_iter()
+            .filter(|&n| {
+                let cell = &complex.cells[n];
+                cell.cell.dimension() > info.cell.dimension()
+                    && cell.label == *label
+                    && (0..d).all(|j| {
+                        cell.cell.lo[j] <= closure.lo[j] && closure.hi[j] <= cell.cell.hi[j]
+                    })
+            })
+            .max_by_key(|&n| complex.cells[n].cell.dimension());
+        if let Some(n) = deeper {
+            out.push(n);
+            out.push(c);
+        }
+    }
+    out
 }

@@ -99,12 +99,11 @@ pub struct RunFields {
     pub cycle_starts: Option<Vec<usize>>,
 }
 
+/// States and inputs, one per sample.
+pub type Samples = (Vec<Vec<f64>>, Vec<Vec<f64>>);
+
 /// Splits rows into states and inputs for a problem of dimension d and order r.
-pub fn split_rows(
-    rows: &[Vec<f64>],
-    d: usize,
-    r: usize,
-) -> Result<(Vec<Vec<f64>>, Vec<Vec<f64>>), String> {
+pub fn split_rows(rows: &[Vec<f64>], d: usize, r: usize) -> Result<Samples, String> {
     let width = 2 + d + d * r;
     let mut states = Vec::with_capacity(rows.len());
     let mut inputs = Vec::with_capacity(rows.len());

@@ -176,7 +176,7 @@ pub fn simulate(
     );
     let total_steps = match options.duration {
         Some(seconds) => (seconds / dt).round() as usize,
-        None => prefix.states.len() + options.cycles * cycle.states.len().max(1),
+        None => prefix.states.len() + options.cycles * cycle.states.len().max(1) + 1,
     };
     let (A, B) = discretize(order, dt, options.model);
     let K = DMatrix::from_row_slice(1, order, &gain.k);
@@ -237,7 +237,11 @@ pub fn simulate(
     states.push(x);
     inputs.push(vec![0.0; d]);
     let cycle_starts = if cycle.states.is_empty() {
-        vec![prefix.states.len()]
+        // The cycle is to stay at rest where the prefix ends.
+        vec![
+            prefix.states.len(),
+            total_steps.max(prefix.states.len() + 1),
+        ]
     } else {
         (prefix.states.len()..=total_steps)
             .step_by(cycle.states.len())

@@ -1,0 +1,230 @@
+//! Synthesis end to end: every realizable shared instance synthesizes and
+//! verifies in both stepping models; disturbances below the margin stay
+//! verified; a run report with a sample moved into an obstacle, or an input
+//! beyond U, is rejected by `verify`.
+
+mod common;
+
+use std::process::Command;
+
+use chainsynth::control::Model;
+use chainsynth::product::Realizability;
+use chainsynth::sim::SimOptions;
+use chainsynth::spec::{self, Problem};
+use chainsynth::synth::{synthesize, SynthOptions};
+
+fn realizable_instances() -> Vec<(String, Problem)> {
+    let root = common::shared().join("instances");
+    let mut out = Vec::new();
+    for set in [
+        "mc-small",
+        "dense",
+        "scale-dims",
+        "scale-order",
+        "scale-goals",
+        "scale-obstacles",
+    ] {
+        let labels = std::fs::read_to_string(root.join(set).join("labels.csv")).unwrap();
+        for line in labels.lines().skip(1).filter(|l| l.contains(",true,")) {
+            let file = line.split(',').next().unwrap();
+            let p = spec::from_json(
+                file,
+                &std::fs::read_to_string(root.join(set).join(file)).unwrap(),
+            )
+            .unwrap();
+            out.push((format!("{set}/{file}"), p));
+        }
+    }
+    out
+}
+
+fn options(model: Model) -> SynthOptions {
+    SynthOptions {
+        sim: SimOptions {
+            model,
+            ..SimOptions::default()
+        },
+        ..SynthOptions::default()
+    }
+}
+
+#[test]
+fn every_realizable_benchmark_instance_verifies_in_both_models() {
+    let instances = realizable_instances();
+    assert_eq!(instances.len(), 61 + 35 + 40 + 24 + 8 + 6);
+    for model in [Model::Euler, Model::Zoh] {
+        for (name, p) in &instances {
+            let run = synthesize(p, &options(model));
+            assert!(
+                matches!(run.verdict, Realizability::Realizable(_)),
+                "{name}"
+            );
+            let check = run
+                .check
+                .as_ref()
+                .unwrap_or_else(|| panic!("{name}: {:?}", run.failure));
+            assert!(
+                check.violations.is_empty(),
+                "{name} {model:?}: {:?}",
+                &check.violations[..check.violations.len().min(3)]
+            );
+            assert_eq!(check.formula_holds, Some(true), "{name} {model:?}");
+            assert!(check.periodic, "{name} {model:?}");
+            assert!(run.failure.is_none(), "{name}: {:?}", run.failure);
+        }
+    }
+}
+
+/// Formulas that hold only on a face or at a corner (a set of measure zero):
+/// decided exactly, but a sampled run cannot stay exactly on a face under
+/// rounding, so verification may fail; synthesis must then say so.
+const ON_A_FACE: [&str; 4] = [
+    "F G (g1 & g2)",
+    "G (g1 | g2 -> g1 & g2) & F g2",
+    "G (a | b) & G F c & G F home",
+    "F G (home & g4)",
+];
+
+#[test]
+fn realizable_world_formulas_verify_or_fail_honestly() {
+    let root = common::shared().join("instances/worlds");
+    let mut verified = 0;
+    for line in std::fs::read_to_string(root.join("cases.tsv"))
+        .unwrap()
+        .lines()
+        .skip(1)
+    {
+        let cols: Vec<&str> = line.split('\t').collect();
+        if cols[2] != "true" {
+            continue;
+        }
+        let w = spec::from_json(
+            cols[0],
+            &std::fs::read_to_string(root.join(cols[0])).unwrap(),
+        )
+        .unwrap();
+        let p = w.with_formula(cols[1]).unwrap();
+        for model in [Model::Euler, Model::Zoh] {
+            let run = synthesize(&p, &options(model));
+            let check = run.check.as_ref().expect("simulated");
+            // A run is either verified, or reported as a failure: never both.
+            assert_eq!(check.passed(), run.failure.is_none(), "{line}");
+            assert!(
+                check.violations.is_empty() || run.failure.is_some(),
+                "{line}"
+            );
+            if check.passed() {
+                verified += 1;
+            } else {
+                assert!(
+                    ON_A_FACE.contains(&cols[1]),
+                    "{line} {model:?}: {:?}",
+                    run.failure
+                );
+            }
+        }
+    }
+    assert!(verified >= 30, "{verified} verified");
+}
+
+#[test]
+fn bounded_disturbance_below_the_margin_stays_verified() {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/surveillance-2d.spec"
+    ))
+    .unwrap();
+    let p = spec::parse("s", &src).unwrap();
+    let mut o = options(Model::Euler);
+    o.sim.disturbance = 1e-4;
+    o.plan.clearance = 0.05;
+    let run = synthesize(&p, &o);
+    let check = run.check.unwrap();
+    // The disturbance is outside the model, so rows do not follow the nominal
+    // stepping; every other constraint must still hold.
+    let unsafe_: Vec<_> = check
+        .violations
+        .iter()
+        .filter(|v| !v.what.contains("does not follow"))
+        .collect();
+    assert!(unsafe_.is_empty(), "{:?}", unsafe_.first());
+    assert!(
+        check
+            .violations
+            .iter()
+            .any(|v| v.what.contains("does not follow")),
+        "the disturbance was applied"
+    );
+    assert_eq!(check.formula_holds, Some(true));
+    assert!(check.all_visited_at.len() >= 2);
+}
+
+fn chainsynth(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_chainsynth"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn verify_rejects_tampered_run_reports() {
+    let dir = std::env::temp_dir().join(format!("chainsynth-e2e-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = dir.join("run.json");
+    let svg = dir.join("plot.svg");
+    let spec = "specs/surveillance-2d.spec";
+    let o = chainsynth(&[
+        "synth",
+        spec,
+        "-o",
+        run.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(10),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("verification: passed"));
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    let o = chainsynth(&["verify", spec, run.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&run).unwrap()).unwrap();
+    let d = 2;
+    let tamper = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut r = report.clone();
+        edit(&mut r);
+        let path = dir.join("tampered.json");
+        std::fs::write(&path, r.to_string()).unwrap();
+        chainsynth(&["verify", spec, path.to_str().unwrap()])
+    };
+    // A sample moved into the wall (x in [1, 2], y in [-10, 3]).
+    let o = tamper(&|r| {
+        r["trajectory"][40][2 + d] = 1.5.into();
+        r["trajectory"][40][3 + d] = 0.0.into();
+    });
+    assert_eq!(o.status.code(), Some(20));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("inside wall"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
+    // An input beyond U.
+    let o = tamper(&|r| r["trajectory"][40][2] = 1.5.into());
+    assert_eq!(o.status.code(), Some(20));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("leaves U"));
+    // A malformed report is bad input.
+    let o = tamper(&|r| r["trajectory"][3] = serde_json::json!([1, 2]));
+    assert_eq!(o.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
