@@ -90,6 +90,58 @@ enum Command {
         #[arg(long, value_name = "SECONDS")]
         duration: Option<f64>,
     },
+    /// Generate random benchmark instances (version-0 JSON) with the benchmark's distributions.
+    Gen {
+        #[command(flatten)]
+        conf: ConfArgs,
+        /// Seed of the first instance.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Number of instances (with --out).
+        #[arg(long, default_value_t = 1)]
+        count: usize,
+        /// Write NNN.json files into this folder instead of printing one instance.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
+    /// Run a trial campaign as the benchmark runs it, score it, and write trial data.
+    Trials {
+        /// A trial configuration (benchmark JSON).
+        conf: PathBuf,
+        /// Trial data file to write.
+        #[arg(short, long, value_name = "DATA.json")]
+        output: PathBuf,
+        /// Seed of the campaign.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Run these instances (sorted *.json files) instead of generating them.
+        #[arg(long, value_name = "DIR")]
+        instances: Option<PathBuf>,
+        /// The controller.
+        #[arg(long, value_enum, default_value = "chainsynth")]
+        controller: ControllerArg,
+        /// Also run this controller on the same instances (data in DATA.<name>.json).
+        #[arg(long, value_enum)]
+        compare: Option<ControllerArg>,
+        /// Worker threads.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Run only shard I of N (trials with index = I mod N).
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Write campaign plots into this folder.
+        #[arg(long, value_name = "DIR")]
+        svg: Option<PathBuf>,
+    },
+    /// Join shard data files of one campaign into one data file.
+    Merge {
+        /// Shard data files.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// The merged data file.
+        #[arg(short, long, value_name = "DATA.json")]
+        output: PathBuf,
+    },
     /// Translate an LTL formula into an automaton (HOA v1 by default).
     Translate {
         /// The formula (Spot or SPIN syntax); omit it with --from.
@@ -122,6 +174,51 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+#[derive(clap::Args)]
+struct ConfArgs {
+    /// Read the bounds from a trial configuration (other options override it).
+    #[arg(long, value_name = "CONF.json")]
+    conf: Option<PathBuf>,
+    /// Output dimension bounds.
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
+    output_dim_bounds: Option<Vec<usize>>,
+    /// Integrator count bounds.
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
+    number_integrators_bounds: Option<Vec<usize>>,
+    /// Goal count bounds.
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
+    number_goals_bounds: Option<Vec<usize>>,
+    /// Obstacle count bounds.
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
+    number_obstacles_bounds: Option<Vec<usize>>,
+    /// Period bounds (seconds).
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"])]
+    period_bounds: Option<Vec<f64>>,
+    /// Half-width of Y per axis (the last repeats).
+    #[arg(long = "Y", num_args = 1.., value_name = "H")]
+    y: Option<Vec<f64>>,
+    /// Half-width of U per axis (the last repeats).
+    #[arg(long = "U", num_args = 1.., value_name = "H")]
+    u: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ControllerArg {
+    /// chainsynth's verified synthesis.
+    Chainsynth,
+    /// The benchmark's example LQR controller.
+    ReferenceLqr,
+}
+
+impl From<ControllerArg> for crate::trials::Controller {
+    fn from(c: ControllerArg) -> Self {
+        match c {
+            ControllerArg::Chainsynth => crate::trials::Controller::Chainsynth,
+            ControllerArg::ReferenceLqr => crate::trials::Controller::ReferenceLqr,
+        }
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -264,6 +361,117 @@ fn run(command: Command) -> Result<i32, Failure> {
             }
             Ok(code)
         }
+        Command::Gen {
+            conf,
+            seed,
+            count,
+            out,
+        } => {
+            let conf = trial_conf(&conf)?;
+            match out {
+                None => say(&spec::to_json(&crate::trials::generate(&conf, seed, 0))),
+                Some(dir) => {
+                    std::fs::create_dir_all(&dir).map_err(|e| {
+                        Failure::BadInput(format!("error: cannot create {}: {e}", dir.display()))
+                    })?;
+                    for k in 0..count {
+                        let p = crate::trials::generate(&conf, seed, k);
+                        let path = dir.join(format!("{k:03}.json"));
+                        write_atomically(&path, spec::to_json(&p).as_bytes()).map_err(|e| {
+                            Failure::BadInput(format!(
+                                "error: cannot write {}: {e}",
+                                path.display()
+                            ))
+                        })?;
+                    }
+                }
+            }
+            Ok(0)
+        }
+        Command::Trials {
+            conf,
+            output,
+            seed,
+            instances,
+            controller,
+            compare,
+            jobs,
+            shard,
+            svg,
+        } => {
+            let text = read_text(&conf).map_err(Failure::BadInput)?;
+            let parsed: crate::trials::TrialConf = serde_json::from_str(&text).map_err(|e| {
+                Failure::BadInput(format!(
+                    "error: {}:{}:{}: not a trial configuration: {e}",
+                    conf.display(),
+                    e.line(),
+                    e.column()
+                ))
+            })?;
+            parsed
+                .validate()
+                .map_err(|e| Failure::BadInput(format!("error: {}: {e}", conf.display())))?;
+            let shard = parse_shard(shard.as_deref())?;
+            let problems = match instances {
+                Some(dir) => Some(load_instances(&dir)?),
+                None => None,
+            };
+            let mut controllers = vec![crate::trials::Controller::from(controller)];
+            if let Some(c) = compare {
+                controllers.push(c.into());
+            }
+            let campaign = crate::trials::campaign::Campaign {
+                conf: parsed,
+                seed,
+                problems,
+                shard,
+                jobs: jobs.max(1),
+            };
+            let mut totals = Vec::new();
+            for (k, c) in controllers.iter().enumerate() {
+                let results = campaign.run(*c).map_err(Failure::Internal)?;
+                let path = if k == 0 {
+                    output.clone()
+                } else {
+                    with_suffix(&output, c.name())
+                };
+                let data = campaign.data_file(&results);
+                write_atomically(&path, data.as_bytes()).map_err(|e| {
+                    Failure::BadInput(format!("error: cannot write {}: {e}", path.display()))
+                })?;
+                let summaries: Vec<_> = results.into_iter().map(|r| r.summary).collect();
+                say(&crate::trials::campaign::summary_table(
+                    c.name(),
+                    &summaries,
+                ));
+                totals.push((c.name(), summaries));
+            }
+            if let Some(dir) = svg {
+                std::fs::create_dir_all(&dir).map_err(|e| {
+                    Failure::BadInput(format!("error: cannot create {}: {e}", dir.display()))
+                })?;
+                for (name, text) in crate::report::campaign_plots(&totals) {
+                    let path = dir.join(name);
+                    write_atomically(&path, text.as_bytes()).map_err(|e| {
+                        Failure::BadInput(format!("error: cannot write {}: {e}", path.display()))
+                    })?;
+                }
+            }
+            Ok(0)
+        }
+        Command::Merge { shards, output } => {
+            let texts: Vec<(String, String)> = shards
+                .iter()
+                .map(|p| read_text(p).map(|t| (p.display().to_string(), t)))
+                .collect::<Result<_, _>>()
+                .map_err(Failure::BadInput)?;
+            let merged = crate::trials::campaign::merge(&texts)
+                .map_err(|e| Failure::BadInput(format!("error: {e}")))?;
+            write_atomically(&output, merged.as_bytes()).map_err(|e| {
+                Failure::BadInput(format!("error: cannot write {}: {e}", output.display()))
+            })?;
+            Ok(0)
+        }
         Command::Translate {
             formula,
             from,
@@ -401,6 +609,109 @@ fn run(command: Command) -> Result<i32, Failure> {
             Ok(0)
         }
     }
+}
+
+/// The trial configuration from `--conf` and the bound options; defaults are
+/// the benchmark's mc-small configuration.
+fn trial_conf(args: &ConfArgs) -> Result<crate::trials::TrialConf, Failure> {
+    let mut conf = match &args.conf {
+        Some(path) => {
+            let text = read_text(path).map_err(Failure::BadInput)?;
+            serde_json::from_str(&text).map_err(|e| {
+                Failure::BadInput(format!(
+                    "error: {}:{}:{}: not a trial configuration: {e}",
+                    path.display(),
+                    e.line(),
+                    e.column()
+                ))
+            })?
+        }
+        None => crate::trials::TrialConf {
+            output_dim_bounds: [1, 3],
+            number_integrators_bounds: [1, 3],
+            number_goals_bounds: [1, 10],
+            number_obstacles_bounds: [0, 4],
+            period_bounds: [0.01, 0.05],
+            y: vec![10.0],
+            u: vec![1.0],
+            duration_bounds: [30.0, 60.0],
+            number_trials: 1,
+        },
+    };
+    let pair = |v: &Option<Vec<usize>>, into: &mut [usize; 2]| {
+        if let Some(v) = v {
+            *into = [v[0], v[1]];
+        }
+    };
+    pair(&args.output_dim_bounds, &mut conf.output_dim_bounds);
+    pair(
+        &args.number_integrators_bounds,
+        &mut conf.number_integrators_bounds,
+    );
+    pair(&args.number_goals_bounds, &mut conf.number_goals_bounds);
+    pair(
+        &args.number_obstacles_bounds,
+        &mut conf.number_obstacles_bounds,
+    );
+    if let Some(v) = &args.period_bounds {
+        conf.period_bounds = [v[0], v[1]];
+    }
+    if let Some(v) = &args.y {
+        conf.y = v.clone();
+    }
+    if let Some(v) = &args.u {
+        conf.u = v.clone();
+    }
+    conf.validate()
+        .map_err(|e| Failure::BadInput(format!("error: {e}")))?;
+    Ok(conf)
+}
+
+fn parse_shard(text: Option<&str>) -> Result<(usize, usize), Failure> {
+    let Some(text) = text else { return Ok((0, 1)) };
+    let bad = || {
+        Failure::BadInput(format!(
+            "error: --shard takes I/N with 0 <= I < N, not `{text}`"
+        ))
+    };
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+fn load_instances(dir: &Path) -> Result<Vec<Problem>, Failure> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| Failure::BadInput(format!("error: cannot read {}: {e}", dir.display())))?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(Failure::BadInput(format!(
+            "error: {} holds no *.json instance",
+            dir.display()
+        )));
+    }
+    files.iter().map(|f| load(f)).collect()
+}
+
+fn with_suffix(path: &Path, name: &str) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let extension = path
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    path.with_file_name(format!("{stem}.{name}{extension}"))
 }
 
 /// The summary `synth` prints.

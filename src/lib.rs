@@ -46,4 +46,5 @@ pub mod sim;
 pub mod spec;
 pub mod syntax;
 pub mod synth;
+pub mod trials;
 pub mod verify;

@@ -1,8 +1,10 @@
 //! Output files: the run report (an fmrbenchmark trial record plus
 //! chainsynth's fields), reading it back for `verify`, and SVG pictures.
 
+mod campaign;
 mod svg;
 
+pub use campaign::campaign_plots;
 pub use svg::picture;
 
 use serde::{Deserialize, Serialize};

@@ -1,0 +1,130 @@
+//! Synthesis benchmark: per instance set, the median time to decide, plan
+//! and control (no simulation); the time to simulate 60 s of trial; the
+//! first-cycle time, its ratio to a lower bound, and the share of instances
+//! whose first cycle ends within 30 s. `cargo bench --bench synth`.
+//!
+//! Lower bound: to touch a goal the output must travel, on some axis j, at
+//! least the distance D_j from the start to the goal; from rest with
+//! |u_j| <= u_max that takes at least (r! D_j / u_max)^(1/r). The bound is
+//! the largest of these over goals (it ignores obstacles and ordering).
+
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Instant;
+
+use chainsynth::control::Model;
+use chainsynth::product::Realizability;
+use chainsynth::sim::SimOptions;
+use chainsynth::spec::{self, Problem};
+use chainsynth::synth::{synthesize, SynthOptions};
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn lower_bound(p: &Problem) -> f64 {
+    let r = p.order as i32;
+    let factorial: f64 = (1..=p.order).map(|k| k as f64).product();
+    let u = p.input.as_box().map_or(1.0, |b| {
+        b.hi.iter()
+            .chain(&b.lo)
+            .map(|v| v.abs())
+            .fold(f64::MAX, f64::min)
+    });
+    let atoms = p.formula.atoms();
+    p.regions
+        .iter()
+        .filter(|g| atoms.contains(&g.name))
+        .filter_map(|g| g.shape.as_box())
+        .map(|b| {
+            (0..p.dims)
+                .map(|j| {
+                    let s = p.start()[j];
+                    let distance = (b.lo[j] - s).max(s - b.hi[j]).max(0.0);
+                    (factorial * distance / u).powf(1.0 / r as f64)
+                })
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max)
+}
+
+fn main() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/instances");
+    println!(
+        "{:<16} {:>4} {:>12} {:>12} {:>12} {:>12} {:>10} {:>8}",
+        "set", "runs", "synth-ms", "sim60s-ms", "first-cycle", "lower-bound", "ratio", "<=30s"
+    );
+    for set in [
+        "mc-small",
+        "dense",
+        "scale-dims",
+        "scale-order",
+        "scale-goals",
+        "scale-obstacles",
+    ] {
+        let labels = std::fs::read_to_string(root.join(set).join("labels.csv")).unwrap();
+        let (mut synth_ms, mut sim_ms, mut first, mut bounds, mut ratios) =
+            (vec![], vec![], vec![], vec![], vec![]);
+        let mut within = 0;
+        for line in labels.lines().skip(1).filter(|l| l.contains(",true,")) {
+            let file = line.split(',').next().unwrap();
+            let p = spec::from_json(
+                file,
+                &std::fs::read_to_string(root.join(set).join(file)).unwrap(),
+            )
+            .unwrap();
+            let quick = SynthOptions {
+                skip_simulation: true,
+                ..SynthOptions::default()
+            };
+            let mut times: Vec<f64> = (0..7)
+                .map(|_| {
+                    let t = Instant::now();
+                    black_box(synthesize(black_box(&p), &quick));
+                    t.elapsed().as_secs_f64() * 1e3
+                })
+                .collect();
+            times.sort_by(f64::total_cmp);
+            synth_ms.push(times[3]);
+            let sixty = SynthOptions {
+                sim: SimOptions {
+                    model: Model::Euler,
+                    duration: Some(60.0),
+                    ..SimOptions::default()
+                },
+                ..SynthOptions::default()
+            };
+            let run = synthesize(&p, &sixty);
+            assert!(matches!(run.verdict, Realizability::Realizable(_)));
+            sim_ms.push(run.timings.simulate_ms);
+            let full = synthesize(&p, &SynthOptions::default());
+            let check = full.check.expect("simulated");
+            assert!(check.passed(), "{set}/{file}");
+            if let Some(&t) = check.all_visited_at.first() {
+                let lb = lower_bound(&p);
+                first.push(t);
+                bounds.push(lb);
+                if lb > 0.0 {
+                    ratios.push(t / lb);
+                }
+                if t <= 30.0 {
+                    within += 1;
+                }
+            }
+        }
+        let runs = synth_ms.len();
+        println!(
+            "{set:<16} {runs:>4} {:>12.3} {:>12.3} {:>11.2}s {:>11.2}s {:>10.2} {:>7.0}%",
+            median(synth_ms),
+            median(sim_ms),
+            median(first),
+            median(bounds),
+            median(ratios),
+            100.0 * within as f64 / runs.max(1) as f64
+        );
+    }
+}

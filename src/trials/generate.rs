@@ -1,0 +1,110 @@
+//! The instance generator, with the distributions of the benchmark's
+//! `Problem::random`: dimension, order and counts uniform in their bounds;
+//! each goal and obstacle a box whose two corners per axis are uniform in Y;
+//! the start uniform in Y and at rest; the period uniform in its bounds.
+
+use super::TrialConf;
+use crate::geometry::{BoxRegion, Shape};
+use crate::ltl;
+use crate::spec::{Problem, Region};
+
+/// SplitMix64: a small, fast, reproducible generator (the same seed gives the
+/// same instances on every machine).
+#[derive(Clone, Debug)]
+pub struct Rng {
+    state: u64,
+}
+
+impl Rng {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Rng {
+        Rng { state: seed }
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        let unit = (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+        lo + (hi - lo) * unit
+    }
+
+    /// Uniform integer in [lo, hi] (inclusive).
+    pub fn integer(&mut self, lo: usize, hi: usize) -> usize {
+        let span = (hi - lo + 1) as u64;
+        lo + (self.next_u64() % span) as usize
+    }
+}
+
+fn random_box(rng: &mut Rng, half: &[f64]) -> BoxRegion {
+    let d = half.len();
+    let mut lo = Vec::with_capacity(d);
+    let mut hi = Vec::with_capacity(d);
+    for &h in half {
+        let (a, b) = (rng.uniform(-h, h), rng.uniform(-h, h));
+        lo.push(a.min(b));
+        hi.push(a.max(b));
+    }
+    BoxRegion::new(lo, hi)
+}
+
+/// A random instance from the configuration, as trial `index` of a run seeded with `seed`.
+pub fn generate(conf: &TrialConf, seed: u64, index: usize) -> Problem {
+    let mut rng = Rng::new(
+        seed.wrapping_mul(0x2545_F491_4F6C_DD1D)
+            .wrapping_add(index as u64),
+    );
+    let d = rng.integer(conf.output_dim_bounds[0], conf.output_dim_bounds[1]);
+    let r = rng.integer(
+        conf.number_integrators_bounds[0],
+        conf.number_integrators_bounds[1],
+    );
+    let y_half: Vec<f64> = (0..d).map(|j| TrialConf::half_width(&conf.y, j)).collect();
+    let u_half: Vec<f64> = (0..d).map(|j| TrialConf::half_width(&conf.u, j)).collect();
+    let goals = rng.integer(conf.number_goals_bounds[0], conf.number_goals_bounds[1]);
+    let obstacles = rng.integer(
+        conf.number_obstacles_bounds[0],
+        conf.number_obstacles_bounds[1],
+    );
+    let period = rng.uniform(conf.period_bounds[0], conf.period_bounds[1]);
+    let regions: Vec<Region> = (0..goals)
+        .map(|k| Region {
+            name: format!("goal_{k}"),
+            shape: Shape::Box(random_box(&mut rng, &y_half)),
+        })
+        .collect();
+    let obstacle_regions: Vec<Region> = (0..obstacles)
+        .map(|k| Region {
+            name: format!("obstacle_{k}"),
+            shape: Shape::Box(random_box(&mut rng, &y_half)),
+        })
+        .collect();
+    let mut init: Vec<f64> = y_half.iter().map(|&h| rng.uniform(-h, h)).collect();
+    init.resize(d * r, 0.0);
+    let goal_names: Vec<String> = regions.iter().map(|g| g.name.clone()).collect();
+    let obstacle_names: Vec<String> = obstacle_regions.iter().map(|o| o.name.clone()).collect();
+    Problem {
+        dims: d,
+        order: r,
+        input: Shape::Box(BoxRegion::new(
+            u_half.iter().map(|h| -h).collect(),
+            u_half.clone(),
+        )),
+        period: Some(period),
+        workspace: Shape::Box(BoxRegion::new(
+            y_half.iter().map(|h| -h).collect(),
+            y_half.clone(),
+        )),
+        formula: ltl::surveillance(&goal_names, &obstacle_names),
+        regions,
+        obstacles: obstacle_regions,
+        init,
+    }
+}

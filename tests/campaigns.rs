@@ -1,0 +1,228 @@
+//! Campaigns: data files load back and their trajectories verify; scores
+//! follow the challenge's arithmetic for both controllers on hand-checked
+//! instances; seeded runs are reproducible; shards merge into the whole.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use chainsynth::spec;
+use chainsynth::trials::{run_trial, Controller, TrialRecord};
+use chainsynth::verify::{verify_trajectory, Stepping};
+
+fn chainsynth(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_chainsynth"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("chainsynth-campaign-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+const CONF: &str = r#"{"output_dim_bounds": [1, 3], "number_integrators_bounds": [1, 3], "number_goals_bounds": [1, 4], "number_obstacles_bounds": [0, 2], "period_bounds": [0.01, 0.05], "Y": [10], "U": [1], "duration_bounds": [30, 60], "number_trials": 12}"#;
+
+fn load(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn data_files_load_back_and_verify() {
+    let dir = temp("verify");
+    let conf = dir.join("conf.json");
+    std::fs::write(&conf, CONF).unwrap();
+    let data = dir.join("data.json");
+    let o = chainsynth(&[
+        "trials",
+        conf.to_str().unwrap(),
+        "-o",
+        data.to_str().unwrap(),
+        "--jobs",
+        "2",
+        "--compare",
+        "reference-lqr",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for file in [data.clone(), dir.join("data.reference-lqr.json")] {
+        let v = load(&file);
+        assert_eq!(v["version"], 0);
+        let trials = v["trials"].as_array().unwrap();
+        assert_eq!(trials.len(), 12);
+        for t in trials {
+            let record: TrialRecord = serde_json::from_value(t.clone()).unwrap();
+            let p = spec::from_json("instance", &record.problem_instance.to_string()).unwrap();
+            if record.trajectory.is_empty() {
+                assert!(!record.realizable);
+                continue;
+            }
+            let (states, inputs) =
+                chainsynth::report::split_rows(&record.trajectory, p.dims, p.order).unwrap();
+            let check = verify_trajectory(
+                &p,
+                &states,
+                &inputs,
+                p.period.unwrap(),
+                Stepping::Euler,
+                &[],
+            );
+            // Rows always follow the benchmark's stepping; chainsynth's are also safe.
+            assert!(
+                check
+                    .violations
+                    .iter()
+                    .all(|v| !v.what.contains("does not follow")),
+                "{file:?}"
+            );
+            if file == data {
+                assert!(
+                    check.violations.is_empty(),
+                    "trial {}: {:?}",
+                    record.index,
+                    check.violations.first()
+                );
+            }
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn scores_follow_the_arithmetic_on_hand_checked_instances() {
+    let parse = |s: &str| spec::parse("hand", s).unwrap();
+    // Start inside an obstacle: chainsynth declares it unrealizable (score 0);
+    // the reference controller declares it realizable and collides (-1).
+    let trapped = parse("system { dims 2 order 2 input box [-1, 1]^2 period 0.05 } workspace box [-10, 10]^2
+        region goal_0 = box [5, 6]^2 obstacle obstacle_0 = box [-1, 1]^2 init [0, 0] spec G !obstacle_0 & G F goal_0");
+    let ours = run_trial(0, &trapped, 30.0, Controller::Chainsynth);
+    assert_eq!((ours.summary.realizable, ours.summary.score), (false, 0.0));
+    let theirs = run_trial(0, &trapped, 30.0, Controller::ReferenceLqr);
+    assert_eq!(
+        (
+            theirs.summary.realizable,
+            theirs.summary.satisfied,
+            theirs.summary.score
+        ),
+        (true, false, -1.0)
+    );
+    // One nearby goal in open space: both succeed; score = d * r / decision time.
+    let open = parse(
+        "system { dims 2 order 2 input box [-1, 1]^2 period 0.05 } workspace box [-10, 10]^2
+        region goal_0 = box [1, 2]^2 init [0, 0] spec G F goal_0",
+    );
+    for c in [Controller::Chainsynth, Controller::ReferenceLqr] {
+        let r = run_trial(0, &open, 30.0, c);
+        assert!(r.summary.satisfied, "{c:?}");
+        let expected = 4.0 / r.summary.decision_time;
+        assert!(
+            (r.summary.score - expected).abs() <= 1e-9 * expected,
+            "{c:?}"
+        );
+    }
+    // A goal behind a wall on the line: chainsynth declares it unrealizable;
+    // the reference controller drives into the wall.
+    let walled = parse(
+        "system { dims 1 order 1 input box [-1, 1] period 0.05 } workspace box [-10, 10]
+        region goal_0 = box [5, 6] obstacle wall = box [2, 3] init [0] spec G F goal_0",
+    );
+    assert_eq!(
+        run_trial(0, &walled, 30.0, Controller::Chainsynth)
+            .summary
+            .score,
+        0.0
+    );
+    assert_eq!(
+        run_trial(0, &walled, 30.0, Controller::ReferenceLqr)
+            .summary
+            .score,
+        -1.0
+    );
+}
+
+/// The data file without its measured fields (times and the date).
+fn stable(v: &serde_json::Value) -> serde_json::Value {
+    let mut v = v.clone();
+    v["date"] = serde_json::Value::Null;
+    for t in v["trials"].as_array_mut().unwrap() {
+        t["decision_time"] = serde_json::Value::Null;
+    }
+    v
+}
+
+#[test]
+fn seeded_campaigns_are_reproducible_and_shards_merge() {
+    let dir = temp("seed");
+    let conf = dir.join("conf.json");
+    std::fs::write(&conf, CONF).unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let path = dir.join(name);
+        let seed = if extra.contains(&"--seed") {
+            vec![]
+        } else {
+            vec!["--seed", "7"]
+        };
+        let mut args = vec![
+            "trials",
+            conf.to_str().unwrap(),
+            "-o",
+            path.to_str().unwrap(),
+        ];
+        args.extend(seed);
+        args.extend_from_slice(extra);
+        let o = chainsynth(&args);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        path
+    };
+    let a = run("a.json", &[]);
+    let b = run("b.json", &["--jobs", "2"]);
+    assert_eq!(stable(&load(&a)), stable(&load(&b)));
+    let shards: Vec<PathBuf> = (0..3)
+        .map(|i| run(&format!("s{i}.json"), &["--shard", &format!("{i}/3")]))
+        .collect();
+    let merged = dir.join("merged.json");
+    let mut args = vec!["merge".to_string()];
+    args.extend(shards.iter().map(|p| p.to_str().unwrap().to_string()));
+    args.extend(["-o".to_string(), merged.to_str().unwrap().to_string()]);
+    let o = chainsynth(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (m, whole) = (stable(&load(&merged)), stable(&load(&a)));
+    assert_eq!(m["trials"], whole["trials"]);
+    // A different seed gives different instances.
+    let c = run("c.json", &["--seed", "8"]);
+    assert_ne!(stable(&load(&c))["trials"], whole["trials"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn impossible_configurations_are_bad_input() {
+    let dir = temp("bad");
+    let conf = dir.join("conf.json");
+    std::fs::write(&conf, CONF.replace("[1, 4]", "[4, 1]")).unwrap();
+    let o = chainsynth(&[
+        "trials",
+        conf.to_str().unwrap(),
+        "-o",
+        dir.join("d.json").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("number_goals_bounds"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
