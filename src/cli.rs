@@ -231,6 +231,10 @@ enum ModelArg {
 
 /// Runs the command line and returns the exit status.
 pub fn main() -> i32 {
+    // Wide enough that a message with a long path stays on one line.
+    let _ = miette::set_hook(Box::new(|_| {
+        Box::new(miette::MietteHandlerOpts::new().width(160).build())
+    }));
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

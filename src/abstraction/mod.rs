@@ -162,7 +162,7 @@ pub fn decompose(
     let mut steps = 0usize;
     while let Some((node, candidates)) = pending.pop() {
         steps += 1;
-        if steps.is_multiple_of(1024) && options.deadline.is_some_and(|t| Instant::now() > t) {
+        if steps.is_multiple_of(128) && options.deadline.is_some_and(|t| Instant::now() > t) {
             return Err(AbstractionError::Timeout);
         }
         let cell = complex.nodes[node].0.clone();

@@ -421,6 +421,9 @@ impl Parser {
 
     /// Vector ::= '[' Number ( ',' Number )* ']'
     fn vector(&mut self) -> Parsed<(Vec<f64>, Span)> {
+        if self.is_symbol("[]") {
+            return Err(self.error_here("a vector needs at least one number".into()));
+        }
         let start = self.expect_symbol("[", "to open a vector")?.start;
         let mut values = vec![self.number()?.0];
         while self.is_symbol(",") {
