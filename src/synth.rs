@@ -25,6 +25,8 @@ pub struct SynthOptions {
     pub sim: SimOptions,
     /// Whether to simulate and verify (off: decide, plan and control only).
     pub skip_simulation: bool,
+    /// LQR weights: state (Q = q I) and input (R = rho); both 1 when zero.
+    pub lqr_weights: (f64, f64),
 }
 
 /// Wall-clock time of each stage, in milliseconds.
@@ -133,7 +135,11 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     timings.plan_ms = ms(started);
     let started = Instant::now();
     let (a, b) = discretize(problem.order, dt, options.sim.model);
-    let gain = lqr(&a, &b, 1.0, 1.0);
+    let (q, rho) = match options.lqr_weights {
+        (0.0, 0.0) => (1.0, 1.0),
+        weights => weights,
+    };
+    let gain = lqr(&a, &b, q, rho);
     timings.control_ms = ms(started);
     run.timings = timings.clone();
     let (polyline, gain) = match (polyline, gain) {

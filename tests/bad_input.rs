@@ -77,7 +77,7 @@ fn every_malformed_input_is_exit_2_with_its_diagnostic() {
             let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
             let line = stderr
                 .lines()
-                .map(|l| l.trim_start_matches(|c: char| c == ' ' || c == '×').trim())
+                .map(|l| l.trim_start_matches([' ', '×']).trim())
                 .find(|l| l.contains(&name) && l.contains(':'))
                 .or_else(|| stderr.lines().next())
                 .unwrap_or("")

@@ -33,6 +33,9 @@ pub struct PlanOptions {
     pub clearance: f64,
     /// Whether to optimise waypoints with the SOCP (otherwise cell centres).
     pub optimize: bool,
+    /// Iteration limit of the SOCP solver; a solve that stops short of
+    /// `Solved` falls back to cell centres.
+    pub solver_iterations: u32,
 }
 
 impl Default for PlanOptions {
@@ -41,6 +44,7 @@ impl Default for PlanOptions {
             margin: 0.05,
             clearance: 0.02,
             optimize: true,
+            solver_iterations: 100,
         }
     }
 }
@@ -212,7 +216,7 @@ pub fn plan(
     let centres: Vec<Vec<f64>> = boxes.iter().map(BoxRegion::center).collect();
     let (mut points, optimized) = match options
         .optimize
-        .then(|| socp::shortest_path(&boxes))
+        .then(|| socp::shortest_path(&boxes, options.solver_iterations))
         .flatten()
     {
         Some(p) => (p, true),

@@ -15,7 +15,7 @@ use crate::geometry::BoxRegion;
 
 /// Waypoints, one per box, for the shortest polyline; `None` unless Clarabel
 /// reports `Solved` (an almost-solved answer is not trusted).
-pub(super) fn shortest_path(boxes: &[BoxRegion]) -> Option<Vec<Vec<f64>>> {
+pub(super) fn shortest_path(boxes: &[BoxRegion], max_iter: u32) -> Option<Vec<Vec<f64>>> {
     let n = boxes.len();
     if n < 2 {
         return Some(boxes.iter().map(BoxRegion::center).collect());
@@ -79,7 +79,7 @@ pub(super) fn shortest_path(boxes: &[BoxRegion]) -> Option<Vec<Vec<f64>>> {
     }
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
-        .max_iter(100)
+        .max_iter(max_iter)
         .build()
         .ok()?;
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
@@ -126,7 +126,12 @@ mod tests {
             BoxRegion::new(vec![2.0, 1.0], vec![3.0, 4.0]),
             BoxRegion::new(vec![5.0, 0.0], vec![5.0, 0.0]),
         ];
-        let w = shortest_path(&boxes).unwrap();
+        let w = shortest_path(&boxes, 100).unwrap();
+        assert_eq!(
+            shortest_path(&boxes, 1),
+            None,
+            "one iteration does not solve"
+        );
         assert!(
             (w[1][0] - 2.5).abs() < 1e-5 && (w[1][1] - 1.0).abs() < 1e-5,
             "{w:?}"

@@ -1,0 +1,19 @@
+//! Run reports: reading and verifying a report never panics.
+#![no_main]
+use libfuzzer_sys::fuzz_target;
+
+const SPEC: &str = "system { dims 2 order 2 input box [-1, 1]^2 period 0.05 }
+workspace box [-10, 10]^2 region goal = box [4, 6]^2 obstacle wall = box [1, 2] x [-10, 8]
+init [0, 0] spec G F goal & G !wall";
+
+fuzz_target!(|data: &[u8]| {
+    let problem = chainsynth::spec::parse("fuzz.spec", SPEC).expect("the fixed spec parses");
+    let Ok(file) = serde_json::from_slice::<chainsynth::report::RunFile>(data) else { return };
+    if !(file.chainsynth.dt.is_finite() && file.chainsynth.dt > 0.0) {
+        return;
+    }
+    if let Ok((states, inputs)) = chainsynth::report::split_rows(&file.trajectory, problem.dims, problem.order) {
+        let cycles = file.chainsynth.cycle_starts.unwrap_or_default();
+        let _ = chainsynth::verify::verify_trajectory(&problem, &states, &inputs, file.chainsynth.dt, chainsynth::verify::Stepping::Euler, &cycles);
+    }
+});

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Runs every fuzz target for SECONDS each (default 60) and prints a summary.
+# Needs cargo-fuzz (cargo install cargo-fuzz). On a stable toolchain the
+# sanitizer flags are enabled with RUSTC_BOOTSTRAP=1.
+set -euo pipefail
+cd "$(dirname "$0")"
+seconds=${1:-60}
+export RUSTC_BOOTSTRAP=1
+root=..
+seed() {
+    local target=$1; shift
+    mkdir -p "corpus/$target"
+    for f in "$@"; do
+        [ -f "$f" ] && cp -n "$f" "corpus/$target/$(basename "$f")" 2>/dev/null || true
+    done
+}
+seed spec_parser "$root"/specs/*.spec "$root"/grammar/examples/*/*.spec "$root"/tests/bad_input/*.spec
+seed json_instance "$root"/../shared/instances/worlds/*.json "$root"/tests/bad_input/json-*.json
+seed ltl_parser
+if [ -z "$(ls corpus/ltl_parser)" ]; then
+    n=0
+    while IFS= read -r line; do n=$((n + 1)); printf '%s' "$line" > "corpus/ltl_parser/dac-$n"; done < "$root"/../shared/ltl/dac-patterns-no-next.txt
+fi
+seed run_report "$root"/tests/bad_input/run-*.json
+for target in spec_parser ltl_parser json_instance run_report; do
+    echo "== $target ($seconds s)"
+    cargo fuzz run "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=65536 2>&1 | grep -E "^#[0-9]+.*(DONE|pulse)|Done [0-9]+ runs|ERROR|panicked|SUMMARY" | tail -3
+done
