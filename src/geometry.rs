@@ -93,6 +93,9 @@ impl Polytope {
         let mut lo = vec![f64::NEG_INFINITY; d];
         let mut hi = vec![f64::INFINITY; d];
         for (row, &k) in self.h.iter().zip(&self.k) {
+            if row.len() != d {
+                return None;
+            }
             let mut axis = None;
             for (j, &a) in row.iter().enumerate() {
                 if a != 0.0 {
@@ -174,6 +177,21 @@ mod tests {
         let b = BoxRegion::new(vec![-0.433269, 2.0], vec![9.83726, 2.0]);
         assert_eq!(b.to_polytope().as_box(), Some(b.clone()));
         assert!(b.contains(&[0.0, 2.0]) && !b.contains(&[0.0, 2.0000001]));
+    }
+
+    #[test]
+    fn ragged_rows_are_not_boxes() {
+        // Found by the spec-parser fuzz target: a longer second row.
+        let ragged = Polytope {
+            h: vec![
+                vec![1.0, 0.0],
+                vec![-1.0, 0.0, 0.0],
+                vec![0.0, 1.0],
+                vec![0.0, -1.0],
+            ],
+            k: vec![1.0, 1.0, 1.0, 1.0],
+        };
+        assert_eq!(ragged.as_box(), None);
     }
 
     #[test]

@@ -146,8 +146,8 @@ fn in_closure(inner: &Cell, outer: &Cell) -> bool {
 }
 
 /// Anchors for a cell sequence (transition cells inserted where needed) and
-/// the anchor index of each cell.
-fn anchors(cells: &[Cell], kind: WitnessKind) -> (Vec<Anchor>, Vec<usize>) {
+/// the anchor index of each cell; `visit[k]` marks cells that must keep a waypoint.
+fn anchors(cells: &[Cell], visit: &[bool]) -> (Vec<Anchor>, Vec<usize>) {
     let mut out: Vec<Anchor> = Vec::new();
     let mut at = Vec::with_capacity(cells.len());
     for (k, c) in cells.iter().enumerate() {
@@ -162,11 +162,10 @@ fn anchors(cells: &[Cell], kind: WitnessKind) -> (Vec<Anchor>, Vec<usize>) {
                 }
             }
         }
-        let visit = c.dimension() == 0 && (kind == WitnessKind::Visits || k == 0);
         at.push(out.len());
         out.push(Anchor {
             cell: c.clone(),
-            visit,
+            visit: visit[k],
         });
     }
     (out, at)
@@ -208,7 +207,24 @@ pub fn plan(
     cells.extend(witness.prefix.iter().cloned());
     cells.extend(witness.cycle.iter().cloned());
     cells.push(witness.cycle[0].clone());
-    let (chain, at) = anchors(&cells, witness.kind);
+    // Which cells must keep their waypoint: the start and the visits.
+    let offset = cells.len() - (witness.prefix.len() + witness.cycle.len() + 1);
+    let lasso_len = witness.prefix.len() + witness.cycle.len();
+    let visit: Vec<bool> = (0..cells.len())
+        .map(|k| {
+            if k < offset {
+                return true;
+            }
+            let w = k - offset;
+            let w = if w >= lasso_len {
+                w - witness.cycle.len()
+            } else {
+                w
+            };
+            w == 0 || witness.visits.contains(&w)
+        })
+        .collect();
+    let (chain, at) = anchors(&cells, &visit);
     let boxes: Vec<BoxRegion> = chain
         .iter()
         .map(|a| waypoint_box(&a.cell, options.margin))

@@ -78,6 +78,7 @@ pub(super) fn decide(
                 cycle.pop();
             }
             Ok(Realizability::Realizable(Witness {
+                visits: Vec::new(),
                 kind: WitnessKind::Cells,
                 prefix,
                 cycle,

@@ -52,6 +52,10 @@ pub struct Witness {
     pub prefix: Vec<Cell>,
     /// Cells repeated forever.
     pub cycle: Vec<Cell>,
+    /// Positions (in `prefix` then `cycle`) of the cells where a region is
+    /// visited: each lies inside the region it visits.
+    #[serde(default)]
+    pub visits: Vec<usize>,
 }
 
 /// How to read the word of a witness.
@@ -60,7 +64,9 @@ pub struct Witness {
 pub enum WitnessKind {
     /// Every cell lies inside or outside each region: the word is the cells' labels.
     Cells,
-    /// A reach-or-recur formula: only the point cells (visits) carry letters.
+    /// A reach-or-recur formula: each cell's letter is the set of regions that
+    /// contain it, a lower bound of what the path sees there; such formulas
+    /// are monotone and insensitive to inserted letters.
     Visits,
 }
 

@@ -140,14 +140,25 @@ fn visit(
         .into_iter()
         .filter(|&c| component[c])
         .collect();
-    // A goal that meets a free open cell has free points inside it.
+    // A goal that meets a free open cell has free points inside it: visit the
+    // part of the cell inside the goal, a free cell the plan may place its
+    // waypoint anywhere in.
     for &c in &near {
         let cell = &complex.cells[c].cell;
         if cell.meets(&goal) {
-            let part = intersect(&cell.closure(), &goal).expect("they meet");
+            let visit = Cell {
+                lo: (0..goal.dims())
+                    .map(|j| cell.lo[j].max(goal.lo[j]))
+                    .collect(),
+                hi: (0..goal.dims())
+                    .map(|j| cell.hi[j].min(goal.hi[j]))
+                    .collect(),
+            };
+            let point = visit.center();
             return Ok(Station {
                 cell: c,
-                point: part.center(),
+                visit,
+                point,
             });
         }
     }
@@ -158,7 +169,11 @@ fn visit(
         };
         let blockers: Vec<&BoxRegion> = obstacles.iter().collect();
         if let Some(point) = uncovered_point(&part, &blockers) {
-            return Ok(Station { cell: c, point });
+            return Ok(Station {
+                cell: c,
+                visit: point_cell(&point),
+                point,
+            });
         }
     }
     Err(Miss::NoFreePointReached)
@@ -245,6 +260,7 @@ fn lasso(
         tour.rotate_left(at);
     }
     let mut prefix = vec![point_cell(start)];
+    let mut visits = Vec::new();
     let mut here = start_cell;
     let mut stations: Vec<&Station> = reach_order.iter().map(|&k| &reach[k]).collect();
     if let Some(&k) = tour.first() {
@@ -252,26 +268,26 @@ fn lasso(
     }
     for s in stations {
         prefix.extend(leg(complex, here, s).expect("visits lie in the start's component"));
+        visits.push(prefix.len() - 1);
         here = s.cell;
     }
-    let cycle = if tour.is_empty() {
-        vec![prefix.last().expect("the prefix holds the start").clone()]
+    let mut cycle = Vec::new();
+    if tour.len() <= 1 {
+        // Stay at the last visit (or the start) forever.
+        cycle.push(prefix.last().expect("the prefix holds the start").clone());
+        visits.push(prefix.len());
     } else {
-        let mut cycle = Vec::new();
         for k in 0..tour.len() {
             let to = &recur[tour[(k + 1) % tour.len()]];
-            if tour.len() == 1 {
-                cycle.push(point_cell(&to.point));
-                break;
-            }
             cycle.extend(leg(complex, here, to).expect("visits lie in the start's component"));
+            visits.push(prefix.len() + cycle.len() - 1);
             here = to.cell;
         }
-        cycle
-    };
+    }
     Witness {
         kind: WitnessKind::Visits,
         prefix,
         cycle,
+        visits,
     }
 }

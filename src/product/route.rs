@@ -7,10 +7,12 @@ use std::collections::{BinaryHeap, HashMap};
 
 use crate::abstraction::{Cell, CellComplex};
 
-/// A visit: a point in the closure of a free cell.
+/// A visit: a free cell inside the region (`visit`), in the closure of the
+/// free cell `cell` of the decomposition; `point` (its centre) orders visits.
 #[derive(Clone, Debug)]
 pub(super) struct Station {
     pub cell: usize,
+    pub visit: Cell,
     pub point: Vec<f64>,
 }
 
@@ -46,7 +48,7 @@ impl PartialOrd for Entry {
 }
 
 /// The cells and portal pieces from `from` to `to.cell`, ending with the
-/// visit point; `None` if `to` is not reachable.
+/// visit cell; `None` if `to` is not reachable.
 ///
 /// A* over cells: moving between neighbours costs the path length from centre
 /// to the portal's centre to the next centre; the heuristic is the straight-line
@@ -84,13 +86,7 @@ pub(super) fn leg(complex: &CellComplex, from: usize, to: &Station) -> Option<Ve
     if !best.contains_key(&to.cell) {
         return None;
     }
-    let mut steps = vec![
-        Cell {
-            lo: to.point.clone(),
-            hi: to.point.clone(),
-        },
-        complex.cells[to.cell].cell.clone(),
-    ];
+    let mut steps = vec![to.visit.clone(), complex.cells[to.cell].cell.clone()];
     let mut at = to.cell;
     while at != from {
         let (previous, piece) = parent[&at].clone();

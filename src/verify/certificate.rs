@@ -174,14 +174,15 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
                     if !reach_or_recur(&problem.formula, &names) {
                         return Invalid("a visits witness needs a formula that only reaches and recurs to regions".into());
                     }
-                    let points = |cells: &[Cell]| -> Vec<Letter> {
-                        cells.iter().filter(|c| c.lo == c.hi).map(label).collect()
-                    };
-                    let cycle = points(&w.cycle);
-                    if cycle.is_empty() {
-                        return Invalid("the cycle visits no point".into());
-                    }
-                    (points(&w.prefix), cycle)
+                    // While in a cell the path is in every region that contains
+                    // the cell, and perhaps others: these letters are lower
+                    // bounds, and a reach-or-recur formula is monotone and
+                    // insensitive to inserted letters, so if it holds on them it
+                    // holds on the path's word.
+                    (
+                        w.prefix.iter().map(label).collect(),
+                        w.cycle.iter().map(label).collect(),
+                    )
                 }
             };
             if Lasso::new(prefix, cycle).satisfies(&problem.formula) {
