@@ -52,7 +52,31 @@ fn lower_bound(p: &Problem) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Per order: doubling iterations, Riccati residual and closed-loop spectral radius.
+fn lqr_table() {
+    use chainsynth::control::{discretize, lqr};
+    println!(
+        "\n{:>3} {:>6} {:>12} {:>12} {:>6} {:>12} {:>12}",
+        "r", "euler", "residual", "radius", "zoh", "residual", "radius"
+    );
+    for r in 1..=12 {
+        let mut row = format!("{r:>3}");
+        for model in [Model::Euler, Model::Zoh] {
+            let (a, b) = discretize(r, 0.05, model);
+            match lqr(&a, &b, 1.0, 1.0) {
+                Ok(g) => row.push_str(&format!(
+                    " {:>6} {:>12.1e} {:>12.6}",
+                    g.iterations, g.residual, g.spectral_radius
+                )),
+                Err(e) => row.push_str(&format!(" failed: {e}")),
+            }
+        }
+        println!("{row}");
+    }
+}
+
 fn main() {
+    lqr_table();
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/instances");
     println!(
         "{:<16} {:>4} {:>12} {:>12} {:>12} {:>12} {:>10} {:>8}",

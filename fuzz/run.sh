@@ -22,7 +22,14 @@ if [ -z "$(ls corpus/ltl_parser)" ]; then
     while IFS= read -r line; do n=$((n + 1)); printf '%s' "$line" > "corpus/ltl_parser/dac-$n"; done < "$root"/../shared/ltl/dac-patterns-no-next.txt
 fi
 seed run_report "$root"/tests/bad_input/run-*.json
+status=0
 for target in spec_parser ltl_parser json_instance run_report; do
     echo "== $target ($seconds s)"
-    cargo fuzz run "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=65536 2>&1 | grep -E "^#[0-9]+.*(DONE|pulse)|Done [0-9]+ runs|ERROR|panicked|SUMMARY" | tail -3
+    # A crash in one target does not stop the others; it is reported at the end.
+    if ! cargo fuzz run "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=65536 > "fuzz-$target.log" 2>&1; then
+        status=1
+        echo "CRASH in $target: see fuzz/fuzz-$target.log and fuzz/artifacts/$target/"
+    fi
+    grep -E "Done [0-9]+ runs|panicked at" "fuzz-$target.log" | tail -2
 done
+exit $status

@@ -75,18 +75,10 @@ fn every_realizable_benchmark_instance_verifies_in_both_models() {
     }
 }
 
-/// Formulas that hold only on a face or at a corner (a set of measure zero):
-/// decided exactly, but a sampled run cannot stay exactly on a face under
-/// rounding, so verification may fail; synthesis must then say so.
-const ON_A_FACE: [&str; 4] = [
-    "F G (g1 & g2)",
-    "G (g1 | g2 -> g1 & g2) & F g2",
-    "G (a | b) & G F c & G F home",
-    "F G (home & g4)",
-];
-
+/// Includes formulas that hold only on a face or at a corner (a set of
+/// measure zero): the run must reach and keep such points exactly.
 #[test]
-fn realizable_world_formulas_verify_or_fail_honestly() {
+fn every_realizable_world_formula_verifies_in_both_models() {
     let root = common::shared().join("instances/worlds");
     let mut verified = 0;
     for line in std::fs::read_to_string(root.join("cases.tsv"))
@@ -107,24 +99,17 @@ fn realizable_world_formulas_verify_or_fail_honestly() {
         for model in [Model::Euler, Model::Zoh] {
             let run = synthesize(&p, &options(model));
             let check = run.check.as_ref().expect("simulated");
-            // A run is either verified, or reported as a failure: never both.
-            assert_eq!(check.passed(), run.failure.is_none(), "{line}");
             assert!(
-                check.violations.is_empty() || run.failure.is_some(),
-                "{line}"
+                check.violations.is_empty(),
+                "{line} {model:?}: {:?}",
+                check.violations.first()
             );
-            if check.passed() {
-                verified += 1;
-            } else {
-                assert!(
-                    ON_A_FACE.contains(&cols[1]),
-                    "{line} {model:?}: {:?}",
-                    run.failure
-                );
-            }
+            assert_eq!(check.formula_holds, Some(true), "{line} {model:?}");
+            assert!(run.failure.is_none(), "{line} {model:?}: {:?}", run.failure);
+            verified += 1;
         }
     }
-    assert!(verified >= 30, "{verified} verified");
+    assert_eq!(verified, 2 * 20);
 }
 
 #[test]
