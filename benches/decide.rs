@@ -124,6 +124,42 @@ fn main() {
             max
         );
     }
+    // Every shared file with 200 obstacles starts inside one; generated 2-D
+    // worlds with 200 obstacles and a free start measure the real work.
+    let conf = chainsynth::trials::TrialConf {
+        output_dim_bounds: [2, 2],
+        number_integrators_bounds: [2, 2],
+        number_goals_bounds: [3, 3],
+        number_obstacles_bounds: [200, 200],
+        period_bounds: [0.01, 0.05],
+        y: vec![10.0],
+        u: vec![1.0],
+        duration_bounds: [30.0, 60.0],
+        number_trials: 1,
+    };
+    let mut times = Vec::new();
+    let mut cells = 0;
+    for seed in 0..2000 {
+        let p = chainsynth::trials::generate(&conf, seed, 0);
+        if p.obstacles.iter().any(|o| o.shape.contains(p.start())) {
+            continue;
+        }
+        times.push(median_ms(|| {
+            black_box(decide(black_box(&p), &options));
+        }));
+        cells = cells.max(decide(&p, &options).1.cells);
+        if times.len() == 10 {
+            break;
+        }
+    }
+    let max = times.iter().copied().fold(0.0, f64::max);
+    println!(
+        "{:<16} {:>5} {:>12.4} {:>12.4} {cells:>10}  (generated, 200 obstacles, free start)",
+        "o200-free",
+        times.len(),
+        median(times),
+        max
+    );
     // Growth along each scale-* set: median over seeds per parameter value.
     for (set, prefix, label) in [
         ("scale-dims", 'd', "output dimension"),

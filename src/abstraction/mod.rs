@@ -223,24 +223,41 @@ pub fn decompose(
 /// The split to make among the boundaries that cross the cell: the one that
 /// cuts the fewest other boxes (each cut box is split again in both pieces),
 /// then the one nearest the middle of its axis.
+///
+/// # Complexity
+/// O(n log n) per axis for n boxes: cuts are counted by binary search in the
+/// sorted bounds, `#(lo < c) - #(hi <= c) + #(lo = hi = c)`.
 fn best_crossing(cell: &Cell, boxes: &[&BoxRegion]) -> Option<(usize, f64)> {
     let mut best: Option<((usize, f64), usize, f64)> = None;
-    for b in boxes {
-        for j in 0..cell.dims() {
-            if !cell.is_open(j) {
+    for j in 0..cell.dims() {
+        if !cell.is_open(j) {
+            continue;
+        }
+        let sorted = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        let los = sorted(boxes.iter().map(|b| b.lo[j]).collect());
+        let his = sorted(boxes.iter().map(|b| b.hi[j]).collect());
+        let points = sorted(
+            boxes
+                .iter()
+                .filter(|b| b.lo[j] == b.hi[j])
+                .map(|b| b.lo[j])
+                .collect(),
+        );
+        let below = |v: &[f64], c: f64| v.partition_point(|&x| x < c);
+        let at_most = |v: &[f64], c: f64| v.partition_point(|&x| x <= c);
+        let mid = cell.lo[j] + (cell.hi[j] - cell.lo[j]) / 2.0;
+        for c in los.iter().chain(&his).copied() {
+            if !(cell.lo[j] < c && c < cell.hi[j]) {
                 continue;
             }
-            for c in [b.lo[j], b.hi[j]] {
-                if !(cell.lo[j] < c && c < cell.hi[j]) {
-                    continue;
-                }
-                let cuts = boxes.iter().filter(|o| o.lo[j] < c && c < o.hi[j]).count();
-                let mid = cell.lo[j] + (cell.hi[j] - cell.lo[j]) / 2.0;
-                let off_centre = ((c - mid) / (cell.hi[j] - cell.lo[j])).abs();
-                let better = best.is_none_or(|(_, k, o)| (cuts, off_centre) < (k, o));
-                if better {
-                    best = Some(((j, c), cuts, off_centre));
-                }
+            let cuts =
+                below(&los, c) + (at_most(&points, c) - below(&points, c)) - at_most(&his, c);
+            let off_centre = ((c - mid) / (cell.hi[j] - cell.lo[j])).abs();
+            if best.is_none_or(|(_, k, o)| (cuts, off_centre) < (k, o)) {
+                best = Some(((j, c), cuts, off_centre));
             }
         }
     }
