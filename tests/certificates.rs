@@ -9,40 +9,22 @@ use chainsynth::spec::{self, Problem};
 use chainsynth::verify::{verify_certificate, CertificateCheck};
 
 fn instances() -> Vec<(String, Problem)> {
-    let root = common::shared().join("instances");
-    let mut out = Vec::new();
-    for set in [
+    let sets = [
         "mc-small",
         "dense",
         "scale-dims",
         "scale-goals",
         "scale-obstacles",
-    ] {
-        let labels = std::fs::read_to_string(root.join(set).join("labels.csv")).unwrap();
-        for line in labels.lines().skip(1) {
-            let file = line.split(',').next().unwrap();
-            let path = root.join(set).join(file);
-            let p = spec::from_json(file, &std::fs::read_to_string(&path).unwrap()).unwrap();
-            out.push((format!("{set}/{file}"), p));
-        }
-    }
-    let worlds = root.join("worlds");
-    for line in std::fs::read_to_string(worlds.join("cases.tsv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-    {
-        let cols: Vec<&str> = line.split('\t').collect();
-        let w = spec::from_json(
-            cols[0],
-            &std::fs::read_to_string(worlds.join(cols[0])).unwrap(),
-        )
-        .unwrap();
-        out.push((
-            format!("worlds/{} {}", cols[0], cols[1]),
-            w.with_formula(cols[1]).unwrap(),
-        ));
-    }
+    ];
+    let mut out: Vec<(String, Problem)> = common::labelled(&sets)
+        .into_iter()
+        .map(|c| (c.name, c.problem))
+        .collect();
+    out.extend(
+        common::world_cases()
+            .into_iter()
+            .map(|(line, p, _)| (line, p)),
+    );
     out
 }
 

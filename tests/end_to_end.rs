@@ -14,28 +14,19 @@ use chainsynth::spec::{self, Problem};
 use chainsynth::synth::{synthesize, SynthOptions};
 
 fn realizable_instances() -> Vec<(String, Problem)> {
-    let root = common::shared().join("instances");
-    let mut out = Vec::new();
-    for set in [
+    let sets = [
         "mc-small",
         "dense",
         "scale-dims",
         "scale-order",
         "scale-goals",
         "scale-obstacles",
-    ] {
-        let labels = std::fs::read_to_string(root.join(set).join("labels.csv")).unwrap();
-        for line in labels.lines().skip(1).filter(|l| l.contains(",true,")) {
-            let file = line.split(',').next().unwrap();
-            let p = spec::from_json(
-                file,
-                &std::fs::read_to_string(root.join(set).join(file)).unwrap(),
-            )
-            .unwrap();
-            out.push((format!("{set}/{file}"), p));
-        }
-    }
-    out
+    ];
+    common::labelled(&sets)
+        .into_iter()
+        .filter(|c| c.realizable)
+        .map(|c| (c.name, c.problem))
+        .collect()
 }
 
 fn options(model: Model) -> SynthOptions {
@@ -79,23 +70,11 @@ fn every_realizable_benchmark_instance_verifies_in_both_models() {
 /// measure zero): the run must reach and keep such points exactly.
 #[test]
 fn every_realizable_world_formula_verifies_in_both_models() {
-    let root = common::shared().join("instances/worlds");
     let mut verified = 0;
-    for line in std::fs::read_to_string(root.join("cases.tsv"))
-        .unwrap()
-        .lines()
-        .skip(1)
-    {
-        let cols: Vec<&str> = line.split('\t').collect();
-        if cols[2] != "true" {
+    for (line, p, realizable) in common::world_cases() {
+        if !realizable {
             continue;
         }
-        let w = spec::from_json(
-            cols[0],
-            &std::fs::read_to_string(root.join(cols[0])).unwrap(),
-        )
-        .unwrap();
-        let p = w.with_formula(cols[1]).unwrap();
         for model in [Model::Euler, Model::Zoh] {
             let run = synthesize(&p, &options(model));
             let check = run.check.as_ref().expect("simulated");

@@ -11,12 +11,6 @@ use chainsynth::product::{decide, DecideOptions, Realizability, Refutation};
 use chainsynth::spec::{self, Problem, Region};
 use proptest::prelude::*;
 
-fn load(path: &std::path::Path) -> Problem {
-    let src = std::fs::read_to_string(path).unwrap();
-    spec::from_json(&path.display().to_string(), &src)
-        .unwrap_or_else(|e| panic!("{}", e.render_plain()))
-}
-
 fn reason_tag(r: &Refutation) -> String {
     match r {
         Refutation::StartOutsideWorkspace => "start-outside-Y".into(),
@@ -30,58 +24,42 @@ fn reason_tag(r: &Refutation) -> String {
 
 #[test]
 fn labelled_instances_get_their_labels() {
-    let root = common::shared().join("instances");
-    let mut checked = 0;
-    for set in [
+    let sets = [
         "mc-small",
         "dense",
         "scale-dims",
         "scale-order",
         "scale-goals",
         "scale-obstacles",
-    ] {
-        let labels = std::fs::read_to_string(root.join(set).join("labels.csv")).unwrap();
-        for line in labels.lines().skip(1) {
-            let cols: Vec<&str> = line.split(',').collect();
-            let problem = load(&root.join(set).join(cols[0]));
-            let (verdict, _) = decide(&problem, &DecideOptions::default());
-            match (cols[1], &verdict) {
-                ("true", Realizability::Realizable(_)) => {}
-                ("false", Realizability::Unrealizable(r)) => {
-                    assert_eq!(reason_tag(r), cols[2], "{set}/{}", cols[0]);
-                }
-                _ => panic!(
-                    "{set}/{}: labelled {} but got {verdict:?}",
-                    cols[0], cols[1]
-                ),
+    ];
+    let instances = common::labelled(&sets);
+    assert_eq!(instances.len(), 328);
+    for case in instances {
+        let (verdict, _) = decide(&case.problem, &DecideOptions::default());
+        match (case.realizable, &verdict) {
+            (true, Realizability::Realizable(_)) => {}
+            (false, Realizability::Unrealizable(r)) => {
+                assert_eq!(reason_tag(r), case.reason, "{}", case.name)
             }
-            checked += 1;
+            _ => panic!(
+                "{}: labelled {} but got {verdict:?}",
+                case.name, case.realizable
+            ),
         }
     }
-    assert_eq!(checked, 328);
 }
 
 #[test]
 fn structured_worlds_get_their_answers() {
-    let root = common::shared().join("instances/worlds");
-    let cases = std::fs::read_to_string(root.join("cases.tsv")).unwrap();
-    let mut checked = 0;
-    for line in cases.lines().skip(1) {
-        let cols: Vec<&str> = line.split('\t').collect();
-        let world = load(&root.join(cols[0]));
-        let problem = world
-            .with_formula(cols[1])
-            .unwrap_or_else(|e| panic!("{}", e.render_plain()));
+    let cases = common::world_cases();
+    assert_eq!(cases.len(), 42);
+    for (line, problem, realizable) in cases {
         let (verdict, _) = decide(&problem, &DecideOptions::default());
-        let got = match verdict {
-            Realizability::Realizable(_) => "true",
-            Realizability::Unrealizable(_) => "false",
-            Realizability::Unknown(why) => panic!("{line}: UNKNOWN {why}"),
-        };
-        assert_eq!(got, cols[2], "{line}");
-        checked += 1;
+        match (realizable, &verdict) {
+            (true, Realizability::Realizable(_)) | (false, Realizability::Unrealizable(_)) => {}
+            _ => panic!("{line}: got {verdict:?}"),
+        }
     }
-    assert_eq!(checked, 42);
 }
 
 const NAMES: [&str; 6] = ["a", "b", "c", "d", "e", "f"];

@@ -4,7 +4,7 @@ use std::collections::HashMap;
 
 use super::translate::{renumber, useful_states};
 use super::{Automaton, Edge, Marks};
-use crate::scc::{tarjan, Graph};
+use crate::scc::tarjan;
 
 /// Converts a TGBA with k acceptance sets into an equivalent state-based Büchi
 /// automaton with at most k + 1 copies of each state.
@@ -26,12 +26,7 @@ pub fn degeneralize(a: &Automaton) -> Automaton {
     }
     let k = a.acceptance_sets;
     let n = a.state_count();
-    let adjacency: Vec<Vec<usize>> = a
-        .edges
-        .iter()
-        .map(|out| out.iter().map(|e| e.target).collect())
-        .collect();
-    let components = tarjan(&Graph::from_adjacency(&adjacency), 0..n);
+    let components = tarjan(&a.graph(), 0..n);
     let mut covered = vec![Marks::new(); components.count];
     let mut has_cycle = vec![false; components.count];
     for (q, out) in a.edges.iter().enumerate() {

@@ -221,6 +221,16 @@ impl Automaton {
         self.edges.iter().map(Vec::len).sum()
     }
 
+    /// The state graph (edge targets per state), for SCC and reachability passes.
+    pub(crate) fn graph(&self) -> crate::scc::Graph {
+        let adjacency: Vec<Vec<usize>> = self
+            .edges
+            .iter()
+            .map(|out| out.iter().map(|e| e.target).collect())
+            .collect();
+        crate::scc::Graph::from_adjacency(&adjacency)
+    }
+
     /// Index of a proposition by name.
     pub fn proposition(&self, name: &str) -> Option<u32> {
         self.propositions

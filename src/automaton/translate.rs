@@ -27,7 +27,7 @@ use std::rc::Rc;
 
 use super::{Automaton, Cube, Edge, Marks, StateId};
 use crate::ltl::{negation_normal_form, simplify, Formula};
-use crate::scc::{reachable, tarjan, Graph};
+use crate::scc::{reachable, tarjan};
 
 type Id = u32;
 const TRUE: Id = 0;
@@ -594,12 +594,7 @@ fn empty_automaton(propositions: Vec<String>) -> Automaton {
 /// States from which some accepting cycle is reachable.
 pub(crate) fn useful_states(a: &Automaton) -> Vec<bool> {
     let n = a.state_count();
-    let adjacency: Vec<Vec<usize>> = a
-        .edges
-        .iter()
-        .map(|out| out.iter().map(|e| e.target).collect())
-        .collect();
-    let graph = Graph::from_adjacency(&adjacency);
+    let graph = a.graph();
     let components = tarjan(&graph, 0..n);
     let mut covered: Vec<Option<Marks>> = vec![None; components.count];
     for (q, out) in a.edges.iter().enumerate() {
@@ -711,12 +706,7 @@ fn reduce_acceptance_sets(a: &mut Automaton) {
 
 /// Keeps the states reachable from the initial one, numbered breadth-first.
 pub(crate) fn renumber(a: Automaton) -> Automaton {
-    let adjacency: Vec<Vec<usize>> = a
-        .edges
-        .iter()
-        .map(|out| out.iter().map(|e| e.target).collect())
-        .collect();
-    let seen = reachable(&Graph::from_adjacency(&adjacency), a.initial);
+    let seen = reachable(&a.graph(), a.initial);
     let mut order = vec![a.initial];
     let mut new_id = vec![usize::MAX; a.state_count()];
     new_id[a.initial] = 0;

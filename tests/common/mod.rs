@@ -53,3 +53,61 @@ pub fn formula_over(names: Vec<String>, nodes: u32) -> impl Strategy<Value = For
         ]
     })
 }
+
+/// A labelled benchmark instance: its name, problem, label and reason.
+pub struct Labelled {
+    /// `set/file`.
+    pub name: String,
+    /// The instance.
+    pub problem: chainsynth::spec::Problem,
+    /// Whether it is realizable.
+    pub realizable: bool,
+    /// The label's reason column (`ok`, `start-in-obstacle:obstacle_2`, ...).
+    pub reason: String,
+}
+
+/// The instances of the given sets under ../shared/instances, with their labels.
+pub fn labelled(sets: &[&str]) -> Vec<Labelled> {
+    let root = shared().join("instances");
+    let mut out = Vec::new();
+    for set in sets {
+        let labels = std::fs::read_to_string(root.join(set).join("labels.csv")).unwrap();
+        for line in labels.lines().skip(1) {
+            let cols: Vec<&str> = line.split(',').collect();
+            let path = root.join(set).join(cols[0]);
+            let src = std::fs::read_to_string(&path).unwrap();
+            let problem = chainsynth::spec::from_json(cols[0], &src)
+                .unwrap_or_else(|e| panic!("{}", e.render_plain()));
+            out.push(Labelled {
+                name: format!("{set}/{}", cols[0]),
+                problem,
+                realizable: cols[1] == "true",
+                reason: cols[2].to_string(),
+            });
+        }
+    }
+    out
+}
+
+/// The world cases of ../shared/instances/worlds: the line, the world with
+/// that line's formula, and whether it is realizable.
+pub fn world_cases() -> Vec<(String, chainsynth::spec::Problem, bool)> {
+    let root = shared().join("instances/worlds");
+    let cases = std::fs::read_to_string(root.join("cases.tsv")).unwrap();
+    cases
+        .lines()
+        .skip(1)
+        .map(|line| {
+            let cols: Vec<&str> = line.split('\t').collect();
+            let world = chainsynth::spec::from_json(
+                cols[0],
+                &std::fs::read_to_string(root.join(cols[0])).unwrap(),
+            )
+            .unwrap();
+            let problem = world
+                .with_formula(cols[1])
+                .unwrap_or_else(|e| panic!("{}", e.render_plain()));
+            (line.to_string(), problem, cols[2] == "true")
+        })
+        .collect()
+}
