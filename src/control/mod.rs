@@ -54,55 +54,142 @@ fn factorial(n: usize) -> f64 {
     (1..=n).map(|k| k as f64).product()
 }
 
+#[cfg(test)]
 fn binomial(n: usize, k: usize) -> f64 {
     factorial(n) / (factorial(k) * factorial(n - k))
 }
 
-/// The rest-to-rest profile of one segment: the scalar input is `amplitude`
-/// times `(-1)^m C(r-1, m)` during block m (m = 0..r-1) of `block_steps`
-/// steps each. Its velocity is a cardinal B-spline of order r with knot
-/// spacing `block_steps * dt`; it moves the chain from rest by exactly
-/// `amplitude * (block_steps * dt)^r` and ends at rest, under forward Euler
-/// and under the zero-order hold alike.
+/// The rest-to-rest profile of one segment. With lags `M_0..M_(r-1)` (in
+/// steps) the scalar input is `amplitude` times the pattern
+///
+/// ```text
+/// box_(M_0) * (1 - z^-M_1) * ... * (1 - z^-M_(r-1))
+/// ```
+///
+/// a signed sum of boxes of `M_0` steps at every subset sum of the other
+/// lags. Its velocity is a convolution of r boxes, so the chain moves from
+/// rest by exactly `amplitude * dt^r * M_0 * ... * M_(r-1)` and ends at rest,
+/// under forward Euler and under the zero-order hold alike, for any lags.
+/// Equal lags give a cardinal B-spline; lags `(1, 1, 2)` give `+ - - +`, the
+/// time-optimal bang-bang of the triple integrator. The lag ratios are
+/// chosen per order to minimise the duration for the input bound.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Profile {
-    /// Steps per block.
-    pub block_steps: usize,
+    /// Lags in steps.
+    pub lags: Vec<usize>,
     /// Scalar input amplitude.
     pub amplitude: f64,
-    /// Order of the chain.
-    pub order: usize,
+    /// The pattern: input at each step divided by the amplitude.
+    pattern: Vec<f64>,
+}
+
+/// The unit pattern of a lag vector (see [`Profile`]).
+fn pattern(lags: &[usize]) -> Vec<f64> {
+    let (box_len, rest) = lags.split_first().expect("at least one lag");
+    let len = box_len + rest.iter().sum::<usize>();
+    let mut diff = vec![0i64; len + 1];
+    for subset in 0..(1usize << rest.len()) {
+        let offset: usize = rest
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| subset & (1 << i) != 0)
+            .map(|(_, m)| m)
+            .sum();
+        let sign = if subset.count_ones() % 2 == 0 { 1 } else { -1 };
+        diff[offset] += sign;
+        diff[offset + box_len] -= sign;
+    }
+    let mut value = 0i64;
+    diff[..len]
+        .iter()
+        .map(|d| {
+            value += d;
+            value as f64
+        })
+        .collect()
+}
+
+/// Orders up to this have their lag ratios searched; above, equal lags.
+const SEARCHED_ORDERS: usize = 12;
+
+/// Lag ratios and the peak of their pattern.
+type LagRatios = (Vec<usize>, f64);
+
+/// The best lag ratios for an order and their pattern's peak, found once.
+///
+/// The duration per unit length of ratios λ is `Σλ · (peak(λ) / Πλ)^(1/r)`
+/// (independent of the length, the bound and the period up to rounding), so
+/// the multisets of ratios in 1..=4 that contain a 1 are searched once per order.
+fn best_ratios(order: usize) -> LagRatios {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static CACHE: OnceLock<Mutex<HashMap<usize, LagRatios>>> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(found) = cache.lock().expect("not poisoned").get(&order) {
+        return found.clone();
+    }
+    let equal = vec![1; order];
+    let peak_of = |l: &[usize]| pattern(l).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let score = |l: &[usize], peak: f64| {
+        let sum: usize = l.iter().sum();
+        let product: f64 = l.iter().map(|&x| x as f64).product();
+        sum as f64 * (peak / product).powf(1.0 / order as f64)
+    };
+    let mut best = (equal.clone(), peak_of(&equal));
+    if order <= SEARCHED_ORDERS {
+        let mut best_score = score(&best.0, best.1);
+        // Nondecreasing sequences over 1..=4 starting with 1.
+        let mut current = vec![1usize; order];
+        loop {
+            let peak = peak_of(&current);
+            let s = score(&current, peak);
+            if s < best_score - 1e-12 {
+                best_score = s;
+                best = (current.clone(), peak);
+            }
+            // Next nondecreasing sequence (the first entry stays 1).
+            let Some(i) = (1..order).rev().find(|&i| current[i] < 4) else {
+                break;
+            };
+            let v = current[i] + 1;
+            for x in current[i..].iter_mut() {
+                *x = v;
+            }
+        }
+    }
+    cache
+        .lock()
+        .expect("not poisoned")
+        .insert(order, best.clone());
+    best
 }
 
 impl Profile {
-    /// The fastest profile of this shape that moves `length` with scalar
-    /// input at most `bound`, on the period `dt`.
+    /// The fastest profile of the best shape for this order that moves
+    /// `length` with scalar input at most `bound`, on the period `dt`.
     pub fn new(length: f64, bound: f64, order: usize, dt: f64) -> Profile {
-        let peak = binomial(order - 1, (order - 1) / 2);
-        // amplitude * peak <= bound and amplitude * T^r = length.
-        let t = (length * peak / bound).powf(1.0 / order as f64);
-        let block_steps = ((t / dt).ceil() as usize).max(1);
-        let duration = block_steps as f64 * dt;
+        let (ratios, peak) = best_ratios(order);
+        let product: f64 = ratios.iter().map(|&x| x as f64).product();
+        // amplitude * peak <= bound and amplitude * dt^r * product * m^r = length.
+        let m = (length * peak / (bound * product)).powf(1.0 / order as f64) / dt;
+        let m = (m.ceil() as usize).max(1);
+        let lags: Vec<usize> = ratios.iter().map(|&x| x * m).collect();
+        let steps_product: f64 = lags.iter().map(|&x| x as f64).product();
         Profile {
-            block_steps,
-            amplitude: length / duration.powi(order as i32),
-            order,
+            amplitude: length / (dt.powi(order as i32) * steps_product),
+            pattern: pattern(&lags),
+            lags,
         }
     }
 
     /// Number of steps until the chain is at rest again.
     pub fn steps(&self) -> usize {
-        self.order * self.block_steps
+        self.pattern.len()
     }
 
     /// The scalar input at step k.
     pub fn input(&self, k: usize) -> f64 {
-        let block = k / self.block_steps;
-        if block >= self.order {
-            return 0.0;
-        }
-        let sign = if block.is_multiple_of(2) { 1.0 } else { -1.0 };
-        sign * binomial(self.order - 1, block) * self.amplitude
+        self.pattern.get(k).map_or(0.0, |p| p * self.amplitude)
     }
 }
 
@@ -263,7 +350,7 @@ mod tests {
 
     #[test]
     fn profiles_move_rest_to_rest_exactly_in_both_models() {
-        for order in 1..=6 {
+        for order in 1..=12 {
             for model in [Model::Euler, Model::Zoh] {
                 let p = Profile::new(7.5, 1.0, order, 0.05);
                 let x = simulate(&p, order, 0.05, model);
@@ -274,6 +361,23 @@ mod tests {
                 let peak = (0..p.steps()).map(|k| p.input(k).abs()).fold(0.0, f64::max);
                 assert!(peak <= 1.0 + 1e-12);
             }
+        }
+    }
+
+    #[test]
+    fn searched_shapes_beat_the_b_spline_and_match_known_optima() {
+        assert_eq!(
+            best_ratios(3).0,
+            vec![1, 1, 2],
+            "+ - - + is optimal for r = 3"
+        );
+        for r in 2..=12 {
+            let (ratios, peak) = best_ratios(r);
+            let sum: usize = ratios.iter().sum();
+            let product: f64 = ratios.iter().map(|&x| x as f64).product();
+            let searched = sum as f64 * (peak / product).powf(1.0 / r as f64);
+            let b_spline = r as f64 * binomial(r - 1, (r - 1) / 2).powf(1.0 / r as f64);
+            assert!(searched <= b_spline + 1e-12, "r = {r}");
         }
     }
 
