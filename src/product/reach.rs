@@ -76,8 +76,8 @@ pub(super) fn decide(
     goals.extend(reach.iter().map(|(n, b)| (n.clone(), b.clone(), false)));
     let position = |n: &str| regions.iter().position(|(m, _)| m == n);
     goals.sort_by_key(|(n, _, _)| position(n));
-    let mut recur_stations = Vec::new();
-    let mut reach_stations = Vec::new();
+    let mut recur_goals = Vec::new();
+    let mut reach_goals = Vec::new();
     for (name, goal, recurs) in goals {
         let station = match visit(&complex, &component, &goal, workspace, &obstacle_boxes) {
             Ok(s) => s,
@@ -88,13 +88,106 @@ pub(super) fn decide(
             }
         };
         if recurs {
-            recur_stations.push(station);
+            recur_goals.push((goal, station));
         } else {
-            reach_stations.push(station);
+            reach_goals.push((goal, station));
         }
     }
+    let recur_stations = share_visits(&complex, &component, &recur_goals);
+    let reach_stations = share_visits(&complex, &component, &reach_goals);
     let witness = lasso(&complex, start, start_cell, reach_stations, recur_stations);
     Ok(Realizability::Realizable(witness))
+}
+
+/// The common part of two relatively open cells, if they meet.
+fn common_part(a: &Cell, b: &Cell) -> Option<Cell> {
+    let mut lo = Vec::with_capacity(a.dims());
+    let mut hi = Vec::with_capacity(a.dims());
+    for j in 0..a.dims() {
+        let (l, h) = match (a.is_open(j), b.is_open(j)) {
+            (false, false) => (a.lo[j] == b.lo[j]).then_some((a.lo[j], a.lo[j]))?,
+            (false, true) => {
+                (b.lo[j] < a.lo[j] && a.lo[j] < b.hi[j]).then_some((a.lo[j], a.lo[j]))?
+            }
+            (true, false) => {
+                (a.lo[j] < b.lo[j] && b.lo[j] < a.hi[j]).then_some((b.lo[j], b.lo[j]))?
+            }
+            (true, true) => {
+                let (l, h) = (a.lo[j].max(b.lo[j]), a.hi[j].min(b.hi[j]));
+                (l < h).then_some((l, h))?
+            }
+        };
+        lo.push(l);
+        hi.push(h);
+    }
+    Some(Cell { lo, hi })
+}
+
+/// The part of the free open cell inside the goal (they must meet).
+fn inside_part(cell: &Cell, goal: &BoxRegion) -> Cell {
+    Cell {
+        lo: (0..goal.dims())
+            .map(|j| cell.lo[j].max(goal.lo[j]))
+            .collect(),
+        hi: (0..goal.dims())
+            .map(|j| cell.hi[j].min(goal.hi[j]))
+            .collect(),
+    }
+}
+
+/// Fewer stops: goals that overlap inside one free cell share a visit there.
+/// Greedily, the first goal left is grouped, in the component cell where the
+/// most of the goals left still have a common part with it; a goal reached
+/// only at a cell's boundary keeps its own visit. Every visit cell lies
+/// inside each goal it stands for.
+fn share_visits(
+    complex: &CellComplex,
+    component: &[bool],
+    goals: &[(BoxRegion, Station)],
+) -> Vec<Station> {
+    let mut left: Vec<usize> = (0..goals.len()).collect();
+    let mut out = Vec::new();
+    while let Some(&first) = left.first() {
+        let (goal, station) = &goals[first];
+        let probe = Cell {
+            lo: goal.lo.clone(),
+            hi: goal.hi.clone(),
+        };
+        let mut best: Option<(usize, Cell, Vec<usize>)> = None;
+        for c in complex.cells_meeting_closed(&probe) {
+            let cell = &complex.cells[c].cell;
+            if !component[c] || !cell.meets(goal) {
+                continue;
+            }
+            let mut common = inside_part(cell, goal);
+            let mut members = vec![first];
+            for &other in &left[1..] {
+                let g = &goals[other].0;
+                if !cell.meets(g) {
+                    continue;
+                }
+                if let Some(part) = common_part(&common, &inside_part(cell, g)) {
+                    common = part;
+                    members.push(other);
+                }
+            }
+            if best.as_ref().is_none_or(|b| members.len() > b.2.len()) {
+                best = Some((c, common, members));
+            }
+        }
+        match best {
+            Some((cell, visit, members)) => {
+                left.retain(|g| !members.contains(g));
+                let point = visit.center();
+                out.push(Station { cell, visit, point });
+            }
+            None => {
+                left.remove(0);
+                out.push(station.clone());
+            }
+        }
+    }
+    out
 }
 
 /// The free cells connected to the start's cells.
