@@ -347,10 +347,34 @@ fn lasso(
     let recur_points: Vec<Vec<f64>> = recur.iter().map(|s| s.point.clone()).collect();
     let mut tour = nearest_neighbour(&last_reach, &recur_points);
     two_opt(&recur_points, &mut tour);
-    // Start the tour at the visit nearest to where the prefix ends.
-    if let Some(first) = nearest_neighbour(&last_reach, &recur_points).first() {
-        let at = tour.iter().position(|k| k == first).expect("same visits");
-        tour.rotate_left(at);
+    // Every goal is first seen once the tour has run all but its closing
+    // leg: start it (in either direction) where the way from the prefix's
+    // end plus the tour without that leg is shortest.
+    let n = tour.len();
+    if n > 1 {
+        let distance = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y) * (x - y))
+                .sum::<f64>()
+                .sqrt()
+        };
+        let p = |k: usize| recur_points[tour[k % n]].as_slice();
+        let total: f64 = (0..n).map(|k| distance(p(k), p(k + 1))).sum();
+        let mut best = (f64::INFINITY, 0, false);
+        for i in 0..n {
+            let forward = distance(&last_reach, p(i)) + total - distance(p(i + n - 1), p(i));
+            let backward = distance(&last_reach, p(i)) + total - distance(p(i), p(i + 1));
+            for (cost, reversed) in [(forward, false), (backward, true)] {
+                if cost < best.0 {
+                    best = (cost, i, reversed);
+                }
+            }
+        }
+        tour.rotate_left(best.1);
+        if best.2 {
+            tour[1..].reverse();
+        }
     }
     let mut prefix = vec![point_cell(start)];
     let mut visits = Vec::new();
