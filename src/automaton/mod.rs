@@ -13,7 +13,7 @@ mod translate;
 
 pub use degeneralize::degeneralize;
 pub use hoa::{write_dot, write_hoa};
-pub use translate::translate;
+pub use translate::{translate, translate_limited, TranslateError, TranslateLimits};
 
 use std::fmt;
 

@@ -482,6 +482,34 @@ impl Translator {
 /// assert_eq!((a.state_count(), a.acceptance_sets), (1, 2));
 /// ```
 pub fn translate(formula: &Formula) -> Automaton {
+    translate_limited(formula, &TranslateLimits::default()).expect("no limits were set")
+}
+
+/// Limits on a translation.
+#[derive(Clone, Debug, Default)]
+pub struct TranslateLimits {
+    /// Wall-clock deadline.
+    pub deadline: Option<std::time::Instant>,
+    /// Largest number of states.
+    pub max_states: Option<usize>,
+}
+
+/// Why a translation stopped.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TranslateError {
+    /// The deadline passed.
+    #[error("the time limit was reached while translating the formula")]
+    Timeout,
+    /// More states than allowed.
+    #[error("the automaton of the formula needs more than {0} states")]
+    TooManyStates(usize),
+}
+
+/// [`translate`] under limits: stops with an error instead of running on.
+pub fn translate_limited(
+    formula: &Formula,
+    limits: &TranslateLimits,
+) -> Result<Automaton, TranslateError> {
     let propositions: Vec<String> = formula.atoms().into_iter().collect();
     let mut t = Translator::new();
     let root = {
@@ -497,6 +525,17 @@ pub fn translate(formula: &Formula) -> Automaton {
     }
     let mut k = 0;
     while k < states.len() {
+        if limits.max_states.is_some_and(|m| states.len() > m) {
+            return Err(TranslateError::TooManyStates(
+                limits.max_states.unwrap_or_default(),
+            ));
+        }
+        if limits
+            .deadline
+            .is_some_and(|t| std::time::Instant::now() > t)
+        {
+            return Err(TranslateError::Timeout);
+        }
         let state = states[k].clone();
         let mut out = Vec::new();
         for term in t.expand_state(&state) {
@@ -547,7 +586,7 @@ pub fn translate(formula: &Formula) -> Automaton {
         acceptance_sets: sets,
         accepting_states: None,
     };
-    simplify_automaton(automaton)
+    Ok(simplify_automaton(automaton))
 }
 
 fn promised_sets<'a>(
@@ -767,6 +806,30 @@ mod tests {
     #[test]
     fn sequence_has_k_plus_one_states() {
         assert_eq!(sizes("F (a & F (b & F c))").0, 4);
+    }
+
+    #[test]
+    fn limits_stop_the_translation() {
+        let seq = parse("F (a & F (b & F (c & F (d & F e))))").unwrap();
+        let few = TranslateLimits {
+            max_states: Some(3),
+            ..TranslateLimits::default()
+        };
+        assert_eq!(
+            translate_limited(&seq, &few),
+            Err(TranslateError::TooManyStates(3))
+        );
+        let past = TranslateLimits {
+            deadline: Some(std::time::Instant::now()),
+            ..TranslateLimits::default()
+        };
+        assert_eq!(translate_limited(&seq, &past), Err(TranslateError::Timeout));
+        assert_eq!(
+            translate_limited(&seq, &TranslateLimits::default())
+                .unwrap()
+                .state_count(),
+            6
+        );
     }
 
     #[test]

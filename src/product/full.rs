@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::{DecideOptions, DecisionStats, Realizability, Refutation, Witness, WitnessKind};
 use crate::abstraction::{decompose, AbstractionError, CellComplex, DecomposeOptions, Mode};
-use crate::automaton::{translate, Automaton, Marks};
+use crate::automaton::{translate_limited, Automaton, Marks, TranslateLimits};
 use crate::geometry::BoxRegion;
 use crate::scc::{tarjan, Graph};
 use crate::spec::Problem;
@@ -25,7 +25,14 @@ pub(super) fn decide(
     options: &DecideOptions,
     stats: &mut DecisionStats,
 ) -> Result<Realizability, AbstractionError> {
-    let automaton = translate(&problem.formula);
+    let limits = TranslateLimits {
+        deadline: options.deadline,
+        max_states: Some(options.max_cells),
+    };
+    let automaton = match translate_limited(&problem.formula, &limits) {
+        Ok(a) => a,
+        Err(e) => return Ok(Realizability::Unknown(e.to_string())),
+    };
     stats.automaton_states = automaton.state_count();
     let region_boxes: Vec<BoxRegion> = regions.iter().map(|(_, b)| b.clone()).collect();
     let obstacle_boxes: Vec<BoxRegion> = obstacles.iter().map(|(_, b)| b.clone()).collect();
