@@ -239,14 +239,7 @@ fn visit(
     for &c in &near {
         let cell = &complex.cells[c].cell;
         if cell.meets(&goal) {
-            let visit = Cell {
-                lo: (0..goal.dims())
-                    .map(|j| cell.lo[j].max(goal.lo[j]))
-                    .collect(),
-                hi: (0..goal.dims())
-                    .map(|j| cell.hi[j].min(goal.hi[j]))
-                    .collect(),
-            };
+            let visit = inside_part(cell, &goal);
             let point = visit.center();
             return Ok(Station {
                 cell: c,

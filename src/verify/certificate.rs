@@ -26,6 +26,21 @@ fn boxes_of(regions: &[crate::spec::Region]) -> Option<Vec<(&str, &BoxRegion)>> 
         .collect()
 }
 
+/// Y, the regions and the obstacles, when all are boxes.
+type BoxWorld<'a> = (
+    &'a BoxRegion,
+    Vec<(&'a str, &'a BoxRegion)>,
+    Vec<(&'a str, &'a BoxRegion)>,
+);
+
+fn box_world(problem: &Problem) -> Option<BoxWorld<'_>> {
+    Some((
+        problem.workspace.as_box()?,
+        boxes_of(&problem.regions)?,
+        boxes_of(&problem.obstacles)?,
+    ))
+}
+
 /// Whether the relatively open cell meets the closed box (re-derived here).
 fn cell_meets(c: &Cell, b: &BoxRegion) -> bool {
     (0..c.lo.len()).all(|j| {
@@ -84,11 +99,7 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
     let start = problem.start();
     match (cert.verdict.as_str(), &cert.witness, &cert.refutation) {
         ("REALIZABLE", Some(w), None) => {
-            let (Some(y), Some(regions), Some(obstacles)) = (
-                problem.workspace.as_box(),
-                boxes_of(&problem.regions),
-                boxes_of(&problem.obstacles),
-            ) else {
+            let Some((y, regions, obstacles)) = box_world(problem) else {
                 return Unchecked("the world has non-box regions".into());
             };
             if !problem.starts_at_rest() {
@@ -228,11 +239,7 @@ fn verify_refutation(problem: &Problem, r: &Refutation) -> CertificateCheck {
         },
         _ => {
             // The other refutations are re-decided on the full grid.
-            let (Some(y), Some(regions), Some(obstacles)) = (
-                problem.workspace.as_box(),
-                boxes_of(&problem.regions),
-                boxes_of(&problem.obstacles),
-            ) else {
+            let Some((y, regions, obstacles)) = box_world(problem) else {
                 return Unchecked("the world has non-box regions".into());
             };
             let world = World {
