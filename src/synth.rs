@@ -86,6 +86,10 @@ impl Run {
     }
 }
 
+/// Highest order synthesized. Runs verify up to r = 20; from about r = 24 the
+/// Riccati residual check refuses the gain; far beyond, the solve only wastes time.
+pub const MAX_SYNTHESIS_ORDER: usize = 32;
+
 /// The sample period when the problem gives none (continuous time).
 pub const DEFAULT_PERIOD: f64 = 0.01;
 
@@ -133,6 +137,12 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     let started = Instant::now();
     let polyline = plan(witness, problem.start(), &obstacles, &options.plan);
     timings.plan_ms = ms(started);
+    if problem.order > MAX_SYNTHESIS_ORDER {
+        run.failure = Some(format!(
+            "synthesis handles chains of order up to {MAX_SYNTHESIS_ORDER}: beyond, the discrete Riccati equation cannot be solved accurately in double precision (the answer stands)"
+        ));
+        return run;
+    }
     let started = Instant::now();
     let (a, b) = discretize(problem.order, dt, options.sim.model);
     let (q, rho) = match options.lqr_weights {

@@ -86,6 +86,21 @@ pub struct Profile {
 /// The unit pattern of a lag vector (see [`Profile`]).
 fn pattern(lags: &[usize]) -> Vec<f64> {
     let (box_len, rest) = lags.split_first().expect("at least one lag");
+    if rest.iter().all(|m| m == box_len) {
+        // Equal lags: block b holds (-1)^b C(r-1, b); no subsets to enumerate,
+        // so any order works.
+        let r = lags.len();
+        let mut coefficient = 1.0f64;
+        let mut out = Vec::with_capacity(r * box_len);
+        for b in 0..r {
+            if b > 0 {
+                coefficient *= (r - b) as f64 / b as f64;
+            }
+            let sign = if b % 2 == 0 { 1.0 } else { -1.0 };
+            out.extend(std::iter::repeat_n(sign * coefficient, *box_len));
+        }
+        return out;
+    }
     let len = box_len + rest.iter().sum::<usize>();
     let mut diff = vec![0i64; len + 1];
     for subset in 0..(1usize << rest.len()) {
