@@ -49,3 +49,18 @@ fn a_failed_riccati_solve_gives_no_run_and_says_why() {
     let why = run.failure.expect("a failure is reported");
     assert!(why.contains("Riccati") || why.contains("LQR"), "{why}");
 }
+
+#[test]
+fn high_orders_fail_clearly_instead_of_running_on() {
+    for order in [24, 40, 1024] {
+        let src = format!("system {{ dims 1 order {order} input box [-1, 1] period 0.05 }}\nworkspace box [-10, 10]\nregion g = box [3, 4]\ninit [0]\nspec G F g\n");
+        let p = spec::parse("high.spec", &src).unwrap();
+        let run = synthesize(&p, &SynthOptions::default());
+        assert!(
+            matches!(run.verdict, Realizability::Realizable(_)),
+            "order {order}"
+        );
+        assert!(run.trajectory.is_none(), "order {order}");
+        assert!(run.failure.is_some(), "order {order}");
+    }
+}
