@@ -35,10 +35,22 @@ fn scatter(title: &str, x_label: &str, series: &[(&str, Vec<(f64, f64)>)]) -> St
     }
     let _ = writeln!(
         s,
-        "<text x='{}' y='{}' text-anchor='middle'>{x_label} (max {xmax})</text>",
+        "<text x='{}' y='{}' text-anchor='middle'>{x_label}</text>",
         w / 2.0,
         h - 15.0
     );
+    // About eight whole-number ticks along x.
+    let step = (xmax / 8.0).ceil().max(1.0);
+    let mut tick = 0.0;
+    while tick <= xmax {
+        let _ = writeln!(
+            s,
+            "<text x='{:.1}' y='{}' text-anchor='middle'>{tick}</text>",
+            px(tick),
+            h - m + 14.0
+        );
+        tick += step;
+    }
     for (k, (name, points)) in series.iter().enumerate() {
         let c = COLOURS[k % COLOURS.len()];
         for (x, y) in points {
