@@ -226,3 +226,73 @@ fn impossible_configurations_are_bad_input() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("number_goals_bounds"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn gen_writes_reproducible_instances_and_trials_reads_them() {
+    let dir = temp("gen");
+    let out = |name: &str| dir.join(name);
+    for name in ["a", "b"] {
+        let o = chainsynth(&[
+            "gen",
+            "--seed",
+            "11",
+            "--count",
+            "4",
+            "--out",
+            out(name).to_str().unwrap(),
+            "--number-goals-bounds",
+            "2",
+            "3",
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+    for k in 0..4 {
+        let file = format!("{k:03}.json");
+        let a = std::fs::read_to_string(out("a").join(&file)).unwrap();
+        assert_eq!(
+            a,
+            std::fs::read_to_string(out("b").join(&file)).unwrap(),
+            "same seed, same instance"
+        );
+        let p = spec::from_json(&file, &a).unwrap();
+        assert!((2..=3).contains(&p.regions.len()));
+        assert!(p.starts_at_rest() && p.period.is_some());
+    }
+    let conf = out("conf.json");
+    std::fs::write(
+        &conf,
+        CONF.replace("\"number_trials\": 12", "\"number_trials\": 4"),
+    )
+    .unwrap();
+    let data = out("data.json");
+    let o = chainsynth(&[
+        "trials",
+        conf.to_str().unwrap(),
+        "-o",
+        data.to_str().unwrap(),
+        "--instances",
+        out("a").to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v = load(&data);
+    for (k, t) in v["trials"].as_array().unwrap().iter().enumerate() {
+        let given = spec::from_json(
+            "given",
+            &std::fs::read_to_string(out("a").join(format!("{k:03}.json"))).unwrap(),
+        )
+        .unwrap();
+        let ran = spec::from_json("ran", &t["problem_instance"].to_string()).unwrap();
+        assert_eq!(ran, given, "trial {k} runs instance {k}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
