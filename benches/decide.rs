@@ -2,28 +2,14 @@
 //! per set, cells, and growth along each scale-* set. Prints tables; with
 //! `--svg DIR` also writes growth plots. `cargo bench --bench decide`.
 
+mod common;
+use common::{median, median_ms};
+
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use chainsynth::product::{decide, DecideOptions};
 use chainsynth::spec::{self, Problem};
-
-fn median_ms(mut f: impl FnMut()) -> f64 {
-    let start = Instant::now();
-    f();
-    let once = start.elapsed().as_secs_f64();
-    let runs = ((0.05 / once.max(1e-7)) as usize).clamp(3, 2_000);
-    let mut times: Vec<f64> = (0..runs)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
-}
 
 fn load(dir: &Path) -> Vec<(String, Problem)> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
@@ -41,11 +27,6 @@ fn load(dir: &Path) -> Vec<(String, Problem)> {
             (name, problem)
         })
         .collect()
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// Writes a log-scale line plot of y against x as SVG.
@@ -111,7 +92,7 @@ fn main() {
         let mut times = Vec::new();
         let mut cells = 0;
         for (_, p) in &problems {
-            times.push(median_ms(|| {
+            times.push(median_ms(0.05, || {
                 black_box(decide(black_box(p), &options));
             }));
             cells = cells.max(decide(p, &options).1.cells);
@@ -144,7 +125,7 @@ fn main() {
         if p.obstacles.iter().any(|o| o.shape.contains(p.start())) {
             continue;
         }
-        times.push(median_ms(|| {
+        times.push(median_ms(0.05, || {
             black_box(decide(black_box(&p), &options));
         }));
         cells = cells.max(decide(&p, &options).1.cells);
@@ -175,7 +156,7 @@ fn main() {
             assert!(name.starts_with(prefix));
             let (verdict, stats) = decide(p, &options);
             let entry = by_value.entry(value).or_default();
-            entry.0.push(median_ms(|| {
+            entry.0.push(median_ms(0.05, || {
                 black_box(decide(black_box(p), &options));
             }));
             entry.1 = entry.1.max(stats.cells);

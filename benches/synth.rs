@@ -8,6 +8,9 @@
 //! |u_j| <= u_max that takes at least (r! D_j / u_max)^(1/r). The bound is
 //! the largest of these over goals (it ignores obstacles and ordering).
 
+mod common;
+use common::median;
+
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
@@ -17,14 +20,6 @@ use chainsynth::product::Realizability;
 use chainsynth::sim::SimOptions;
 use chainsynth::spec::{self, Problem};
 use chainsynth::synth::{synthesize, SynthOptions};
-
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 fn lower_bound(p: &Problem) -> f64 {
     let r = p.order as i32;

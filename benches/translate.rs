@@ -1,28 +1,13 @@
 //! Translation benchmark: sizes and times of the formula families the
 //! benchmark and the LTL literature use. Prints a table; `cargo bench --bench translate`.
 
+mod common;
+use common::median_ms;
+
 use std::hint::black_box;
-use std::time::Instant;
 
 use chainsynth::automaton::{degeneralize, translate};
 use chainsynth::ltl::parse;
-
-/// Median wall time in milliseconds over enough runs to take about 0.2 s.
-fn median_ms(mut f: impl FnMut()) -> f64 {
-    let start = Instant::now();
-    f();
-    let once = start.elapsed().as_secs_f64();
-    let runs = ((0.2 / once.max(1e-7)) as usize).clamp(5, 10_000);
-    let mut times: Vec<f64> = (0..runs)
-        .map(|_| {
-            let t = Instant::now();
-            f();
-            t.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
-}
 
 fn surveillance(k: usize) -> String {
     let goals: Vec<String> = (1..=k).map(|i| format!("G F g{i}")).collect();
@@ -70,7 +55,7 @@ fn main() {
             let f = parse(&make(k)).unwrap();
             let a = translate(&f);
             let b = degeneralize(&a);
-            let ms = median_ms(|| {
+            let ms = median_ms(0.2, || {
                 black_box(translate(black_box(&f)));
             });
             println!(
@@ -92,7 +77,7 @@ fn main() {
     for line in dac.lines().filter(|l| !l.trim().is_empty()) {
         let f = parse(line).unwrap();
         states += degeneralize(&translate(&f)).state_count();
-        total_ms += median_ms(|| {
+        total_ms += median_ms(0.2, || {
             black_box(degeneralize(&translate(black_box(&f))));
         });
         count += 1;
@@ -112,7 +97,7 @@ fn main() {
     }
     let goals: Vec<String> = (0..k).map(|i| format!("G F goal_{i}")).collect();
     src.push_str(&format!("spec {}\n", goals.join(" & ")));
-    let ms = median_ms(|| {
+    let ms = median_ms(0.2, || {
         black_box(chainsynth::spec::parse("big.spec", black_box(&src)).unwrap());
     });
     println!(
