@@ -232,6 +232,9 @@ pub enum SpecErrorKind {
     NextOperator,
     /// A formula nested deeper than the parser allows.
     TooDeep,
+    /// A formula that grows too large once `->`, `<->` and `xor` are expanded,
+    /// such as a chain of twenty `xor`s (its negation normal form doubles per link).
+    TooLarge,
     /// A JSON document that is malformed or does not follow the version-0 format.
     Json,
 }

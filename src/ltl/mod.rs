@@ -19,7 +19,9 @@ pub(crate) mod parse;
 
 pub use lasso::{Lasso, Letter};
 pub use nnf::{negation_normal_form, simplify};
-pub use parse::{parse, parse_named, parse_tokens, ParsedFormula, MAX_DEPTH};
+pub use parse::{
+    expanded_size, parse, parse_named, parse_tokens, ParsedFormula, MAX_DEPTH, MAX_EXPANDED,
+};
 
 use std::collections::BTreeSet;
 use std::fmt;

@@ -11,6 +11,54 @@ use crate::syntax::{
 /// instead of overflowing the stack of later recursive passes.
 pub const MAX_DEPTH: usize = 200;
 
+/// Largest size of a formula's negation normal form (and of its negation's)
+/// beyond four times the formula's own size: `<->` and `xor` duplicate their
+/// operands there, so a short chain of them could otherwise exhaust time and
+/// memory downstream.
+pub const MAX_EXPANDED: u64 = 50_000;
+
+/// Sizes of the negation normal forms of `f` and of `!f`, saturating.
+pub fn expanded_size(f: &Formula) -> u64 {
+    // One pass per node: both polarities come from the children's pairs.
+    fn sizes(f: &Formula) -> (u64, u64) {
+        use Formula::*;
+        match f {
+            True | False => (1, 1),
+            Atom(_) => (1, 2),
+            Not(a) => {
+                let (pos, neg) = sizes(a);
+                (neg, pos)
+            }
+            Implies(a, b) => {
+                let ((ap, an), (bp, bn)) = (sizes(a), sizes(b));
+                (
+                    1u64.saturating_add(an).saturating_add(bp),
+                    1u64.saturating_add(ap).saturating_add(bn),
+                )
+            }
+            Equiv(a, b) | Xor(a, b) => {
+                // Both polarities: (a & b) | (!a & !b) and (a & !b) | (!a & b).
+                let ((ap, an), (bp, bn)) = (sizes(a), sizes(b));
+                let both = 3u64
+                    .saturating_add(ap)
+                    .saturating_add(an)
+                    .saturating_add(bp)
+                    .saturating_add(bn);
+                (both, both)
+            }
+            _ => f
+                .children()
+                .into_iter()
+                .fold((1u64, 1u64), |(pos, neg), c| {
+                    let (p, n) = sizes(c);
+                    (pos.saturating_add(p), neg.saturating_add(n))
+                }),
+        }
+    }
+    let (pos, neg) = sizes(f);
+    pos.max(neg)
+}
+
 /// A parsed formula with the places where its propositions occur.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParsedFormula {
@@ -70,6 +118,17 @@ pub fn parse_tokens(
     let formula = parser.equivalence()?;
     *pos = parser.pos;
     let end = tokens[..parser.pos].last().map_or(start, |t| t.span.end);
+    // Plain formulas expand to at most about twice their size; refuse only
+    // the duplication that `<->` and `xor` bring.
+    let expanded = expanded_size(&formula);
+    if expanded > MAX_EXPANDED && expanded > 4 * formula.size() as u64 {
+        return Err(SpecError::new(
+            SpecErrorKind::TooLarge,
+            start..end.max(start),
+            format!("formula too large: expanding `<->` and `xor` gives more than {MAX_EXPANDED} nodes"),
+        )
+        .with_help("each `<->` or `xor` doubles its operands in negation normal form; name parts of the formula as regions or shorten the chain"));
+    }
     Ok(ParsedFormula {
         formula,
         atoms: parser.atoms,
@@ -357,6 +416,33 @@ mod tests {
             parse(&chain).unwrap_err().errors[0].kind,
             SpecErrorKind::TooDeep
         );
+    }
+
+    #[test]
+    fn expanded_size_is_linear_in_nesting() {
+        // A sequence 40 deep: each node is visited once, not twice per level
+        // (that took 2^40 steps).
+        let mut f = "F g0".to_string();
+        for i in 1..40 {
+            f = format!("F (g{i} & {f})");
+        }
+        let parsed = p(&f);
+        assert!(expanded_size(&parsed) < 4 * parsed.size() as u64);
+    }
+
+    #[test]
+    fn xor_chains_that_would_explode_are_refused() {
+        let chain = |n: usize| {
+            (0..n)
+                .map(|i| format!("p{i}"))
+                .collect::<Vec<_>>()
+                .join(" ^ ")
+        };
+        assert!(parse(&chain(10)).is_ok());
+        let e = parse(&chain(20)).unwrap_err();
+        assert_eq!(e.errors[0].kind, SpecErrorKind::TooLarge);
+        // Plain conjunctions of any width are fine.
+        assert!(expanded_size(&p(&chain(2))) < 20);
     }
 
     #[test]
