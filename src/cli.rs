@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use clap::{Parser, Subcommand};
 
-use crate::automaton::{degeneralize, translate, write_dot, write_hoa};
+use crate::automaton::{degeneralize, write_dot, write_hoa};
 use crate::product::{self, DecideOptions, Realizability};
 use crate::spec::{self, Problem};
 use crate::syntax::SpecErrors;
@@ -158,6 +158,9 @@ enum Command {
         /// A state-based Büchi automaton instead of a TGBA.
         #[arg(long)]
         buchi: bool,
+        /// Give up (exit 30) after this many seconds.
+        #[arg(long, value_name = "SECONDS")]
+        timeout: Option<f64>,
     },
     /// Check a run report (from `synth -o`) or a certificate (from `check --certificate`).
     Verify {
@@ -482,6 +485,7 @@ fn run(command: Command) -> Result<i32, Failure> {
             hoa: _,
             dot,
             buchi,
+            timeout,
         } => {
             let (f, name) = match (formula, from) {
                 (Some(text), None) => (crate::ltl::parse_named("<formula>", &text)?.formula, text),
@@ -495,7 +499,21 @@ fn run(command: Command) -> Result<i32, Failure> {
                     ))
                 }
             };
-            let mut a = translate(&f);
+            let limits = crate::automaton::TranslateLimits {
+                deadline: decide_options(&Limits {
+                    timeout,
+                    max_cells: usize::MAX,
+                })?
+                .deadline,
+                max_states: None,
+            };
+            let mut a = match crate::automaton::translate_limited(&f, &limits) {
+                Ok(a) => a,
+                Err(e) => {
+                    say(&format!("UNKNOWN\n{e}\n"));
+                    return Ok(EXIT_UNKNOWN);
+                }
+            };
             if buchi {
                 a = degeneralize(&a);
             }

@@ -57,6 +57,13 @@ fn check_takes_another_formula_and_prints_json() {
 }
 
 #[test]
+fn translation_limits_end_in_unknown() {
+    let o = chainsynth(&["translate", "F (a & F (b & F c))", "--timeout", "0"]);
+    assert_eq!(o.status.code(), Some(30));
+    assert!(stdout(&o).starts_with("UNKNOWN\n"));
+}
+
+#[test]
 fn limits_end_in_unknown() {
     let o = chainsynth(&["check", "specs/touching-regions.spec", "--max-cells", "3"]);
     assert_eq!(o.status.code(), Some(30));
