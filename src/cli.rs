@@ -327,6 +327,18 @@ pub fn write_atomically(path: &Path, contents: &[u8]) -> std::io::Result<()> {
     })
 }
 
+/// Writes an output file atomically; a failure is bad input naming the file.
+fn save(path: &Path, contents: &[u8]) -> Result<(), Failure> {
+    write_atomically(path, contents)
+        .map_err(|e| Failure::BadInput(format!("error: cannot write {}: {e}", path.display())))
+}
+
+/// Creates an output folder; a failure is bad input naming the folder.
+fn make_dir(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| Failure::BadInput(format!("error: cannot create {}: {e}", dir.display())))
+}
+
 fn run(command: Command) -> Result<i32, Failure> {
     match command {
         Command::Check {
@@ -362,9 +374,7 @@ fn run(command: Command) -> Result<i32, Failure> {
                 let cert = crate::certificate::Certificate::new(&p, &verdict);
                 let text = serde_json::to_string_pretty(&cert)
                     .map_err(|e| Failure::Internal(e.to_string()))?;
-                write_atomically(&path, text.as_bytes()).map_err(|e| {
-                    Failure::BadInput(format!("error: cannot write {}: {e}", path.display()))
-                })?;
+                save(&path, text.as_bytes())?;
             }
             Ok(code)
         }
@@ -378,18 +388,11 @@ fn run(command: Command) -> Result<i32, Failure> {
             match out {
                 None => say(&spec::to_json(&crate::trials::generate(&conf, seed, 0))),
                 Some(dir) => {
-                    std::fs::create_dir_all(&dir).map_err(|e| {
-                        Failure::BadInput(format!("error: cannot create {}: {e}", dir.display()))
-                    })?;
+                    make_dir(&dir)?;
                     for k in 0..count {
                         let p = crate::trials::generate(&conf, seed, k);
                         let path = dir.join(format!("{k:03}.json"));
-                        write_atomically(&path, spec::to_json(&p).as_bytes()).map_err(|e| {
-                            Failure::BadInput(format!(
-                                "error: cannot write {}: {e}",
-                                path.display()
-                            ))
-                        })?;
+                        save(&path, spec::to_json(&p).as_bytes())?;
                     }
                 }
             }
@@ -443,9 +446,7 @@ fn run(command: Command) -> Result<i32, Failure> {
                     with_suffix(&output, c.name())
                 };
                 let data = campaign.data_file(&results);
-                write_atomically(&path, data.as_bytes()).map_err(|e| {
-                    Failure::BadInput(format!("error: cannot write {}: {e}", path.display()))
-                })?;
+                save(&path, data.as_bytes())?;
                 let summaries: Vec<_> = results.into_iter().map(|r| r.summary).collect();
                 say(&crate::trials::campaign::summary_table(
                     c.name(),
@@ -454,14 +455,10 @@ fn run(command: Command) -> Result<i32, Failure> {
                 totals.push((c.name(), summaries));
             }
             if let Some(dir) = svg {
-                std::fs::create_dir_all(&dir).map_err(|e| {
-                    Failure::BadInput(format!("error: cannot create {}: {e}", dir.display()))
-                })?;
+                make_dir(&dir)?;
                 for (name, text) in crate::report::campaign_plots(&totals) {
                     let path = dir.join(name);
-                    write_atomically(&path, text.as_bytes()).map_err(|e| {
-                        Failure::BadInput(format!("error: cannot write {}: {e}", path.display()))
-                    })?;
+                    save(&path, text.as_bytes())?;
                 }
             }
             Ok(0)
@@ -474,9 +471,7 @@ fn run(command: Command) -> Result<i32, Failure> {
                 .map_err(Failure::BadInput)?;
             let merged = crate::trials::campaign::merge(&texts)
                 .map_err(|e| Failure::BadInput(format!("error: {e}")))?;
-            write_atomically(&output, merged.as_bytes()).map_err(|e| {
-                Failure::BadInput(format!("error: cannot write {}: {e}", output.display()))
-            })?;
+            save(&output, merged.as_bytes())?;
             Ok(0)
         }
         Command::Translate {
@@ -566,14 +561,10 @@ fn run(command: Command) -> Result<i32, Failure> {
             say(&summary(&run));
             if let Some(path) = output {
                 let report = crate::report::run_report(&p, &run, model);
-                write_atomically(&path, report.to_string().as_bytes()).map_err(|e| {
-                    Failure::BadInput(format!("error: cannot write {}: {e}", path.display()))
-                })?;
+                save(&path, report.to_string().as_bytes())?;
             }
             if let Some(path) = svg {
-                write_atomically(&path, crate::report::picture(&p, &run).as_bytes()).map_err(
-                    |e| Failure::BadInput(format!("error: cannot write {}: {e}", path.display())),
-                )?;
+                save(&path, crate::report::picture(&p, &run).as_bytes())?;
             }
             Ok(match (&run.verdict, &run.failure) {
                 (Realizability::Realizable(_), Some(_)) => EXIT_INTERNAL,

@@ -4,6 +4,8 @@
 //! `*.conf.json` through `trials`, `*.run.json` through `verify`. Large,
 //! deep and non-UTF-8 inputs are made here.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -137,16 +139,7 @@ fn made_inputs_are_exit_2_too() {
     let (o, t) = run(&["check", &f, "--formula", &"!".repeat(100_000)]);
     assert_bad_input("deep --formula", &o, t, "nested more than");
     // A 10 MB file whose one error is at its end.
-    let mut big = String::from(header);
-    let mut k = 0;
-    while big.len() < 10_000_000 {
-        big.push_str(&format!(
-            "region r{k} = box [{}, {}] x [0, 1]\n",
-            k % 9,
-            k % 9 + 1
-        ));
-        k += 1;
-    }
+    let (mut big, _) = common::many_regions(header, "r", 10_000_000);
     big.push_str("region broken = box [2, 1]^2\n");
     let f = write("big.spec", big.as_bytes());
     let (o, t) = run(&["check", &f]);

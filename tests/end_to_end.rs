@@ -14,14 +14,7 @@ use chainsynth::spec::{self, Problem};
 use chainsynth::synth::{synthesize, SynthOptions};
 
 fn realizable_instances() -> Vec<(String, Problem)> {
-    let sets = [
-        "mc-small",
-        "dense",
-        "scale-dims",
-        "scale-order",
-        "scale-goals",
-        "scale-obstacles",
-    ];
+    let sets = common::BENCHMARK_SETS;
     common::labelled(&sets)
         .into_iter()
         .filter(|c| c.realizable)

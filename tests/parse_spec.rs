@@ -86,16 +86,8 @@ fn every_shared_instance_loads_and_prints_as_a_spec() {
 
 #[test]
 fn a_megabyte_spec_parses() {
-    let mut src = String::from("system { dims 2 order 2 input box [-1, 1]^2 period 0.05 }\nworkspace box [-10, 10]^2\ninit [0, 0]\n");
-    let mut k = 0;
-    while src.len() < 1_000_000 {
-        src.push_str(&format!(
-            "region goal_{k} = box [{}, {}] x [-1.5, 2.25]\n",
-            k % 9,
-            k % 9 + 1
-        ));
-        k += 1;
-    }
+    let header = "system { dims 2 order 2 input box [-1, 1]^2 period 0.05 }\nworkspace box [-10, 10]^2\ninit [0, 0]\n";
+    let (mut src, k) = common::many_regions(header, "goal_", 1_000_000);
     let goals: Vec<String> = (0..k).map(|i| format!("G F goal_{i}")).collect();
     src.push_str(&format!("spec {}\n", goals.join(" & ")));
     let p = spec::parse("big.spec", &src).unwrap();

@@ -24,14 +24,7 @@ fn reason_tag(r: &Refutation) -> String {
 
 #[test]
 fn labelled_instances_get_their_labels() {
-    let sets = [
-        "mc-small",
-        "dense",
-        "scale-dims",
-        "scale-order",
-        "scale-goals",
-        "scale-obstacles",
-    ];
+    let sets = common::BENCHMARK_SETS;
     let instances = common::labelled(&sets);
     assert_eq!(instances.len(), 328);
     for case in instances {

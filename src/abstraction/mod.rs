@@ -286,10 +286,6 @@ impl CellComplex {
 
     /// The cells whose closure meets the closure of `b`, in tree order.
     pub fn cells_meeting_closed(&self, b: &Cell) -> Vec<usize> {
-        self.cells_near(b)
-    }
-
-    fn cells_near(&self, b: &Cell) -> Vec<usize> {
         let mut out = Vec::new();
         let mut stack = vec![0];
         while let Some(n) = stack.pop() {
@@ -312,7 +308,7 @@ impl CellComplex {
             lo: y.to_vec(),
             hi: y.to_vec(),
         };
-        let mut near = self.cells_near(&point);
+        let mut near = self.cells_meeting_closed(&point);
         near.sort_by_key(|&id| !self.cells[id].cell.contains(y));
         near
     }
@@ -322,7 +318,7 @@ impl CellComplex {
     pub fn neighbours(&self, id: usize) -> Vec<usize> {
         let a = &self.cells[id].cell;
         let mut out: Vec<usize> = self
-            .cells_near(a)
+            .cells_meeting_closed(a)
             .into_iter()
             .filter(|&other| {
                 other != id && self.cells[other].free && {
@@ -344,7 +340,7 @@ impl CellComplex {
         let a = &self.cells[id].cell;
         let d = a.dims();
         let mut out = Vec::new();
-        for other in self.cells_near(a) {
+        for other in self.cells_meeting_closed(a) {
             if other == id || !self.cells[other].free {
                 continue;
             }

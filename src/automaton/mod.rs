@@ -231,14 +231,6 @@ impl Automaton {
         crate::scc::Graph::from_adjacency(&adjacency)
     }
 
-    /// Index of a proposition by name.
-    pub fn proposition(&self, name: &str) -> Option<u32> {
-        self.propositions
-            .binary_search_by(|p| p.as_str().cmp(name))
-            .ok()
-            .map(|i| i as u32)
-    }
-
     /// Whether the automaton accepts the lasso word `prefix · cycle^ω`, each
     /// letter given as the set of propositions that hold.
     ///

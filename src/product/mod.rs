@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::abstraction::{AbstractionError, Cell};
+use crate::abstraction::Cell;
 use crate::geometry::{BoxRegion, Shape};
 use crate::ltl::{negation_normal_form, simplify, Formula};
 use crate::spec::Problem;
@@ -334,12 +334,6 @@ fn zero_in_interior(u: &Shape) -> bool {
     match u {
         Shape::Box(b) => (0..b.dims()).all(|j| b.lo[j] < 0.0 && 0.0 < b.hi[j]),
         Shape::Polytope(p) => p.k.iter().all(|&k| k > 0.0),
-    }
-}
-
-impl From<AbstractionError> for Realizability {
-    fn from(e: AbstractionError) -> Self {
-        Realizability::Unknown(e.to_string())
     }
 }
 

@@ -53,10 +53,6 @@ pub struct Trajectory {
     pub inputs: Vec<Vec<f64>>,
     /// Sample index at which each cycle of the polyline begins.
     pub cycle_starts: Vec<usize>,
-    /// Steps of the reference before the first cycle.
-    pub prefix_steps: usize,
-    /// Steps of one cycle of the reference.
-    pub cycle_steps: usize,
 }
 
 /// The reference for one polyline: per step, the position offset, its
@@ -268,7 +264,5 @@ pub fn simulate(
         states,
         inputs,
         cycle_starts,
-        prefix_steps: prefix.states.len(),
-        cycle_steps: cycle.states.len(),
     }
 }

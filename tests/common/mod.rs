@@ -111,3 +111,29 @@ pub fn world_cases() -> Vec<(String, chainsynth::spec::Problem, bool)> {
         })
         .collect()
 }
+
+/// The labelled benchmark sets under ../shared/instances.
+pub const BENCHMARK_SETS: [&str; 6] = [
+    "mc-small",
+    "dense",
+    "scale-dims",
+    "scale-order",
+    "scale-goals",
+    "scale-obstacles",
+];
+
+/// `header` followed by box regions `prefix0, prefix1, ...` until the text is
+/// at least `min_len` bytes; returns the text and the number of regions.
+pub fn many_regions(header: &str, prefix: &str, min_len: usize) -> (String, usize) {
+    let mut src = String::from(header);
+    let mut k = 0;
+    while src.len() < min_len {
+        src.push_str(&format!(
+            "region {prefix}{k} = box [{}, {}] x [-1.5, 2.25]\n",
+            k % 9,
+            k % 9 + 1
+        ));
+        k += 1;
+    }
+    (src, k)
+}
