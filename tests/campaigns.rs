@@ -2,20 +2,14 @@
 //! follow the challenge's arithmetic for both controllers on hand-checked
 //! instances; seeded runs are reproducible; shards merge into the whole.
 
+mod common;
+use common::chainsynth;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use chainsynth::spec;
 use chainsynth::trials::{run_trial, Controller, TrialRecord};
 use chainsynth::verify::{verify_trajectory, Stepping};
-
-fn chainsynth(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_chainsynth"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
 
 fn temp(name: &str) -> PathBuf {
     let dir =

@@ -1,16 +1,11 @@
 //! The `chainsynth` binary: answers and exit statuses, JSON output, other
 //! formulas over one world, golden HOA output, and bad input.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
+use common::chainsynth;
 
-fn chainsynth(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_chainsynth"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+use std::path::Path;
+use std::process::Output;
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()

@@ -4,8 +4,7 @@
 //! beyond U, is rejected by `verify`.
 
 mod common;
-
-use std::process::Command;
+use common::chainsynth;
 
 use chainsynth::control::Model;
 use chainsynth::product::Realizability;
@@ -114,14 +113,6 @@ fn bounded_disturbance_below_the_margin_stays_verified() {
     );
     assert_eq!(check.formula_holds, Some(true));
     assert!(check.all_visited_at.len() >= 2);
-}
-
-fn chainsynth(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_chainsynth"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
 }
 
 #[test]

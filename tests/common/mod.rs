@@ -137,3 +137,12 @@ pub fn many_regions(header: &str, prefix: &str, min_len: usize) -> (String, usiz
     }
     (src, k)
 }
+
+/// Runs the `chainsynth` binary from the project folder.
+pub fn chainsynth(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_chainsynth"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
