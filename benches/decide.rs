@@ -69,7 +69,7 @@ fn svg(path: &Path, title: &str, x_label: &str, points: &[(f64, f64)]) {
 }
 
 fn main() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/instances");
+    let root = common::data_root().join("instances");
     let svg_dir = std::env::args()
         .skip_while(|a| a != "--svg")
         .nth(1)

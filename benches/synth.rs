@@ -12,7 +12,7 @@ mod common;
 use common::median;
 
 use std::hint::black_box;
-use std::path::Path;
+
 use std::time::Instant;
 
 use chainsynth::control::Model;
@@ -72,7 +72,7 @@ fn lqr_table() {
 
 fn main() {
     lqr_table();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/instances");
+    let root = common::data_root().join("instances");
     println!(
         "{:<16} {:>4} {:>12} {:>12} {:>12} {:>12} {:>10} {:>8}",
         "set", "runs", "synth-ms", "sim60s-ms", "first-cycle", "lower-bound", "ratio", "<=30s"

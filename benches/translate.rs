@@ -68,11 +68,8 @@ fn main() {
             );
         }
     }
-    let dac = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../shared/ltl/dac-patterns-no-next.txt"
-    ))
-    .unwrap_or_default();
+    let dac = std::fs::read_to_string(common::data_root().join("ltl/dac-patterns-no-next.txt"))
+        .unwrap_or_default();
     let (mut states, mut count, mut total_ms) = (0, 0, 0.0);
     for line in dac.lines().filter(|l| !l.trim().is_empty()) {
         let f = parse(line).unwrap();

@@ -26,6 +26,9 @@ fn corpus() -> Vec<PathBuf> {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| !p.to_string_lossy().ends_with(".expected"))
+        // Relative to the project folder (the binary's working directory), so
+        // that diagnostics do not wrap however deep the checkout lies.
+        .map(|p| Path::new("tests/bad_input").join(p.file_name().unwrap()))
         .collect();
     files.sort();
     files
@@ -152,7 +155,7 @@ fn made_inputs_are_exit_2_too() {
     // A truncated JSON instance.
     let instance = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../shared/instances/mc-small/001.json"
+        "/tests/data/instances/mc-small/001.json"
     ))
     .unwrap();
     let f = write("cut.json", &instance.as_bytes()[..instance.len() / 2]);

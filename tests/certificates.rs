@@ -8,18 +8,17 @@ use chainsynth::product::{decide, DecideOptions, Realizability, Refutation};
 use chainsynth::spec::{self, Problem};
 use chainsynth::verify::{verify_certificate, CertificateCheck};
 
-fn instances() -> Vec<(String, Problem)> {
-    let sets = [
-        "mc-small",
-        "dense",
-        "scale-dims",
-        "scale-goals",
-        "scale-obstacles",
-    ];
-    let mut out: Vec<(String, Problem)> = common::labelled(&sets)
-        .into_iter()
-        .map(|c| (c.name, c.problem))
-        .collect();
+const SETS: [&str; 5] = [
+    "mc-small",
+    "dense",
+    "scale-dims",
+    "scale-goals",
+    "scale-obstacles",
+];
+
+fn instances(labelled: Vec<common::Labelled>) -> Vec<(String, Problem)> {
+    let mut out: Vec<(String, Problem)> =
+        labelled.into_iter().map(|c| (c.name, c.problem)).collect();
     out.extend(
         common::world_cases()
             .into_iter()
@@ -29,9 +28,26 @@ fn instances() -> Vec<(String, Problem)> {
 }
 
 #[test]
-fn certificates_of_shared_instances_hold() {
+fn certificates_of_labelled_instances_hold() {
+    let valid = assert_certificates_hold(instances(common::labelled(&SETS)));
+    assert!(valid >= 100, "{valid} valid");
+}
+
+#[test]
+fn certificates_of_labelled_instances_hold_on_shared_data() {
+    let Some(root) = common::shared("certificates_of_labelled_instances_hold_on_shared_data")
+    else {
+        return;
+    };
+    let valid = assert_certificates_hold(instances(common::labelled_in(&root, &SETS)));
+    assert!(valid >= 300, "{valid} valid");
+}
+
+/// Checks every certificate; returns how many were valid (the rest were too
+/// large to re-check).
+fn assert_certificates_hold(cases: Vec<(String, Problem)>) -> usize {
     let (mut valid, mut unchecked) = (0, 0);
-    for (name, p) in instances() {
+    for (name, p) in cases {
         let (verdict, _) = decide(&p, &DecideOptions::default());
         let cert = Certificate::new(&p, &verdict);
         match verify_certificate(&p, &cert) {
@@ -43,7 +59,8 @@ fn certificates_of_shared_instances_hold() {
             CertificateCheck::Invalid(why) => panic!("{name}: {why}"),
         }
     }
-    assert!(valid >= 300, "{valid} valid, {unchecked} unchecked");
+    assert!(valid > 0, "{valid} valid, {unchecked} unchecked");
+    valid
 }
 
 #[test]

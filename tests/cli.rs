@@ -155,7 +155,7 @@ fn bad_input_is_exit_2_with_a_diagnostic() {
 
 #[test]
 fn fmt_prints_instances_as_specs() {
-    let o = chainsynth(&["fmt", "../shared/instances/mc-small/001.json"]);
+    let o = chainsynth(&["fmt", "tests/data/instances/mc-small/001.json"]);
     assert_eq!(o.status.code(), Some(0));
     assert!(stdout(&o).contains("spec G !(obstacle_0 | obstacle_1 | obstacle_2) & G F goal_0"));
 }

@@ -12,9 +12,8 @@ use chainsynth::sim::SimOptions;
 use chainsynth::spec::{self, Problem};
 use chainsynth::synth::{synthesize, SynthOptions};
 
-fn realizable_instances() -> Vec<(String, Problem)> {
-    let sets = common::BENCHMARK_SETS;
-    common::labelled(&sets)
+fn realizable(instances: Vec<common::Labelled>) -> Vec<(String, Problem)> {
+    instances
         .into_iter()
         .filter(|c| c.realizable)
         .map(|c| (c.name, c.problem))
@@ -33,10 +32,26 @@ fn options(model: Model) -> SynthOptions {
 
 #[test]
 fn every_realizable_benchmark_instance_verifies_in_both_models() {
-    let instances = realizable_instances();
+    let instances = realizable(common::labelled(&common::BENCHMARK_SETS));
+    assert_eq!(instances.len(), 14 + 3 + 17 + 12 + 1 + 4);
+    assert_all_verify(&instances);
+}
+
+#[test]
+fn every_realizable_benchmark_instance_verifies_in_both_models_on_shared_data() {
+    let Some(root) = common::shared(
+        "every_realizable_benchmark_instance_verifies_in_both_models_on_shared_data",
+    ) else {
+        return;
+    };
+    let instances = realizable(common::labelled_in(&root, &common::BENCHMARK_SETS));
     assert_eq!(instances.len(), 61 + 35 + 40 + 24 + 8 + 6);
+    assert_all_verify(&instances);
+}
+
+fn assert_all_verify(instances: &[(String, Problem)]) {
     for model in [Model::Euler, Model::Zoh] {
-        for (name, p) in &instances {
+        for (name, p) in instances {
             let run = synthesize(p, &options(model));
             assert!(
                 matches!(run.verdict, Realizability::Realizable(_)),

@@ -76,7 +76,7 @@ fn parse_letters(text: &str) -> Vec<Letter> {
 
 #[test]
 fn shared_lasso_vectors() {
-    let text = std::fs::read_to_string(common::shared().join("ltl/lasso-cases.tsv")).unwrap();
+    let text = std::fs::read_to_string(common::data().join("ltl/lasso-cases.tsv")).unwrap();
     let mut checked = 0;
     for line in text.lines().skip(1) {
         let cols: Vec<&str> = line.split('\t').collect();
@@ -156,7 +156,7 @@ fn family_sizes() {
 #[test]
 fn dwyer_patterns_stay_small() {
     let text =
-        std::fs::read_to_string(common::shared().join("ltl/dac-patterns-no-next.txt")).unwrap();
+        std::fs::read_to_string(common::data().join("ltl/dac-patterns-no-next.txt")).unwrap();
     let mut total = 0;
     let mut count = 0;
     for line in text.lines().filter(|l| !l.trim().is_empty()) {

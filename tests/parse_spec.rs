@@ -49,8 +49,23 @@ fn shipped_specs_parse_and_get_their_stated_answers() {
 }
 
 #[test]
-fn every_shared_instance_loads_and_prints_as_a_spec() {
-    let root = common::shared().join("instances");
+fn every_vendored_instance_loads_and_prints_as_a_spec() {
+    assert!(instances_load_and_print(&common::data()) == 112 + 14);
+}
+
+#[test]
+fn every_instance_loads_and_prints_as_a_spec_on_shared_data() {
+    let Some(root) = common::shared("every_instance_loads_and_prints_as_a_spec_on_shared_data")
+    else {
+        return;
+    };
+    assert!(instances_load_and_print(&root) == 328 + 14);
+}
+
+/// Loads every instance under `root/instances`, checks that it prints as a
+/// spec that parses back equal; returns how many there were.
+fn instances_load_and_print(root: &std::path::Path) -> usize {
+    let root = root.join("instances");
     let mut loaded = 0;
     for set in std::fs::read_dir(&root).unwrap() {
         let set = set.unwrap().path();
@@ -81,7 +96,7 @@ fn every_shared_instance_loads_and_prints_as_a_spec() {
             loaded += 1;
         }
     }
-    assert_eq!(loaded, 328 + 14);
+    loaded
 }
 
 #[test]

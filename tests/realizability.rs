@@ -22,11 +22,7 @@ fn reason_tag(r: &Refutation) -> String {
     }
 }
 
-#[test]
-fn labelled_instances_get_their_labels() {
-    let sets = common::BENCHMARK_SETS;
-    let instances = common::labelled(&sets);
-    assert_eq!(instances.len(), 328);
+fn assert_labels(instances: Vec<common::Labelled>) {
     for case in instances {
         let (verdict, _) = decide(&case.problem, &DecideOptions::default());
         match (case.realizable, &verdict) {
@@ -40,6 +36,23 @@ fn labelled_instances_get_their_labels() {
             ),
         }
     }
+}
+
+#[test]
+fn labelled_instances_get_their_labels() {
+    let instances = common::labelled(&common::BENCHMARK_SETS);
+    assert_eq!(instances.len(), 112);
+    assert_labels(instances);
+}
+
+#[test]
+fn labelled_instances_get_their_labels_on_shared_data() {
+    let Some(root) = common::shared("labelled_instances_get_their_labels_on_shared_data") else {
+        return;
+    };
+    let instances = common::labelled_in(&root, &common::BENCHMARK_SETS);
+    assert_eq!(instances.len(), 328);
+    assert_labels(instances);
 }
 
 #[test]

@@ -1,14 +1,34 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use chainsynth::automaton::Automaton;
 use chainsynth::ltl::{Lasso, Letter};
 
-/// The shared folder beside the project (`../shared`).
-pub fn shared() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared")
+/// The test data vendored into the repository (`tests/data`): a labelled
+/// subset of the benchmark instances, the box worlds and the LTL vectors.
+pub fn data() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data")
+}
+
+/// The optional full data set: `$CHAINSYNTH_SHARED`, else `../shared` beside
+/// the project. `None` (with a message naming the test) when neither exists,
+/// so a clone with nothing beside it skips the tests that need it.
+pub fn shared(test: &str) -> Option<PathBuf> {
+    let candidate = match std::env::var_os("CHAINSYNTH_SHARED").filter(|d| !d.is_empty()) {
+        Some(dir) => PathBuf::from(dir),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared"),
+    };
+    if candidate.join("instances").is_dir() {
+        Some(candidate)
+    } else {
+        eprintln!(
+            "skipped {test}: no shared data at {} (set CHAINSYNTH_SHARED to run it)",
+            candidate.display()
+        );
+        None
+    }
 }
 
 /// The letters of a lasso as valuations over the automaton's propositions.
@@ -66,9 +86,14 @@ pub struct Labelled {
     pub reason: String,
 }
 
-/// The instances of the given sets under ../shared/instances, with their labels.
+/// The vendored instances of the given sets, with their labels.
 pub fn labelled(sets: &[&str]) -> Vec<Labelled> {
-    let root = shared().join("instances");
+    labelled_in(&data(), sets)
+}
+
+/// The instances of the given sets under `root/instances`, with their labels.
+pub fn labelled_in(root: &Path, sets: &[&str]) -> Vec<Labelled> {
+    let root = root.join("instances");
     let mut out = Vec::new();
     for set in sets {
         let labels = std::fs::read_to_string(root.join(set).join("labels.csv")).unwrap();
@@ -89,10 +114,10 @@ pub fn labelled(sets: &[&str]) -> Vec<Labelled> {
     out
 }
 
-/// The world cases of ../shared/instances/worlds: the line, the world with
+/// The world cases of tests/data/instances/worlds: the line, the world with
 /// that line's formula, and whether it is realizable.
 pub fn world_cases() -> Vec<(String, chainsynth::spec::Problem, bool)> {
-    let root = shared().join("instances/worlds");
+    let root = data().join("instances/worlds");
     let cases = std::fs::read_to_string(root.join("cases.tsv")).unwrap();
     cases
         .lines()
@@ -112,7 +137,7 @@ pub fn world_cases() -> Vec<(String, chainsynth::spec::Problem, bool)> {
         .collect()
 }
 
-/// The labelled benchmark sets under ../shared/instances.
+/// The labelled benchmark sets (vendored subsets, and the full sets of the shared data).
 pub const BENCHMARK_SETS: [&str; 6] = [
     "mc-small",
     "dense",
