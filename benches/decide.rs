@@ -112,11 +112,7 @@ fn main() {
         number_integrators_bounds: [2, 2],
         number_goals_bounds: [3, 3],
         number_obstacles_bounds: [200, 200],
-        period_bounds: [0.01, 0.05],
-        y: vec![10.0],
-        u: vec![1.0],
-        duration_bounds: [30.0, 60.0],
-        number_trials: 1,
+        ..chainsynth::trials::TrialConf::mc_small()
     };
     let mut times = Vec::new();
     let mut cells = 0;

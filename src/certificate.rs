@@ -3,16 +3,19 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::product::{Realizability, Refutation, Witness};
+use crate::product::{Realizability, Refutation, Verdict, Witness};
 use crate::spec::Problem;
+
+/// The version of the certificate format.
+pub const CERTIFICATE_VERSION: u32 = 1;
 
 /// A decided answer with its evidence.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
-    /// Format version (1).
+    /// Format version ([`CERTIFICATE_VERSION`]).
     pub version: u32,
-    /// `REALIZABLE`, `UNREALIZABLE` or `UNKNOWN`.
-    pub verdict: String,
+    /// The answer.
+    pub verdict: Verdict,
     /// The formula decided, in Spot syntax.
     pub formula: String,
     /// The lasso of cells, for a realizable answer.
@@ -26,14 +29,14 @@ pub struct Certificate {
 impl Certificate {
     /// The certificate of an answer about `problem`.
     pub fn new(problem: &Problem, verdict: &Realizability) -> Certificate {
-        let (word, witness, refutation) = match verdict {
-            Realizability::Realizable(w) => ("REALIZABLE", Some(w.clone()), None),
-            Realizability::Unrealizable(r) => ("UNREALIZABLE", None, Some(r.clone())),
-            Realizability::Unknown(_) => ("UNKNOWN", None, None),
+        let (witness, refutation) = match verdict {
+            Realizability::Realizable(w) => (Some(w.clone()), None),
+            Realizability::Unrealizable(r) => (None, Some(r.clone())),
+            Realizability::Unknown(_) => (None, None),
         };
         Certificate {
-            version: 1,
-            verdict: word.to_string(),
+            version: CERTIFICATE_VERSION,
+            verdict: verdict.verdict(),
             formula: problem.formula.to_string(),
             witness,
             refutation,

@@ -8,16 +8,14 @@ use std::time::{Duration, Instant};
 use clap::{Parser, Subcommand};
 
 use crate::automaton::{degeneralize, write_dot, write_hoa};
-use crate::product::{self, DecideOptions, Realizability};
+use crate::product::{self, DecideOptions, Verdict};
 use crate::spec::{self, Problem};
 use crate::syntax::SpecErrors;
 
-/// Exit status of a realizable answer (reactive synthesis competition convention).
-pub const EXIT_REALIZABLE: i32 = 10;
-/// Exit status of an unrealizable answer.
-pub const EXIT_UNREALIZABLE: i32 = 20;
-/// Exit status of an unknown answer.
-pub const EXIT_UNKNOWN: i32 = 30;
+/// Exit status of `verify` for evidence that does not hold.
+pub const EXIT_INVALID: i32 = 20;
+/// Exit status of `verify` for evidence too large to re-check.
+pub const EXIT_UNCHECKED: i32 = 30;
 /// Exit status for bad input.
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit status for an internal error.
@@ -69,27 +67,7 @@ enum Command {
         certificate: Option<PathBuf>,
     },
     /// Decide, plan, control, simulate and verify; prints a summary.
-    Synth {
-        #[command(flatten)]
-        problem: ProblemArgs,
-        #[command(flatten)]
-        limits: Limits,
-        /// Write the run report (benchmark trial record plus chainsynth's fields).
-        #[arg(short, long, value_name = "RUN.json")]
-        output: Option<PathBuf>,
-        /// Write a picture of the run.
-        #[arg(long, value_name = "PLOT.svg")]
-        svg: Option<PathBuf>,
-        /// Stepping model of the simulation and the report's rows.
-        #[arg(long, value_enum, default_value = "euler")]
-        model: ModelArg,
-        /// Complete cycles to simulate.
-        #[arg(long, default_value_t = 2)]
-        cycles: usize,
-        /// Simulated seconds instead of a number of cycles.
-        #[arg(long, value_name = "SECONDS")]
-        duration: Option<f64>,
-    },
+    Synth(SynthArgs),
     /// Generate random benchmark instances (version-0 JSON) with the benchmark's distributions.
     Gen {
         #[command(flatten)]
@@ -105,34 +83,7 @@ enum Command {
         out: Option<PathBuf>,
     },
     /// Run a trial campaign as the benchmark runs it, score it, and write trial data.
-    Trials {
-        /// A trial configuration (benchmark JSON).
-        conf: PathBuf,
-        /// Trial data file to write.
-        #[arg(short, long, value_name = "DATA.json")]
-        output: PathBuf,
-        /// Seed of the campaign.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Run these instances (sorted *.json files) instead of generating them.
-        #[arg(long, value_name = "DIR")]
-        instances: Option<PathBuf>,
-        /// The controller.
-        #[arg(long, value_enum, default_value = "chainsynth")]
-        controller: ControllerArg,
-        /// Also run this controller on the same instances (data in DATA.<name>.json).
-        #[arg(long, value_enum)]
-        compare: Option<ControllerArg>,
-        /// Worker threads.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
-        /// Run only shard I of N (trials with index = I mod N).
-        #[arg(long, value_name = "I/N")]
-        shard: Option<String>,
-        /// Write campaign plots into this folder.
-        #[arg(long, value_name = "DIR")]
-        svg: Option<PathBuf>,
-    },
+    Trials(TrialsArgs),
     /// Join shard data files of one campaign into one data file.
     Merge {
         /// Shard data files.
@@ -141,6 +92,9 @@ enum Command {
         /// The merged data file.
         #[arg(short, long, value_name = "DATA.json")]
         output: PathBuf,
+        /// Merge even if some trials of the campaign are missing.
+        #[arg(long)]
+        allow_partial: bool,
     },
     /// Translate an LTL formula into an automaton (HOA v1 by default).
     Translate {
@@ -177,6 +131,62 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+#[derive(clap::Args)]
+struct SynthArgs {
+    #[command(flatten)]
+    problem: ProblemArgs,
+    #[command(flatten)]
+    limits: Limits,
+    /// Write the run report (benchmark trial record plus chainsynth's fields).
+    #[arg(short, long, value_name = "RUN.json")]
+    output: Option<PathBuf>,
+    /// Write a picture of the run.
+    #[arg(long, value_name = "PLOT.svg")]
+    svg: Option<PathBuf>,
+    /// Stepping model of the simulation and the report's rows.
+    #[arg(long, value_enum, default_value = "euler")]
+    model: ModelArg,
+    /// Complete cycles to simulate.
+    #[arg(long, default_value_t = 2)]
+    cycles: usize,
+    /// Simulated seconds instead of a number of cycles.
+    #[arg(long, value_name = "SECONDS")]
+    duration: Option<f64>,
+}
+
+#[derive(clap::Args)]
+struct TrialsArgs {
+    /// A trial configuration (the benchmark's JSON).
+    conf: PathBuf,
+    /// Trial data file to write.
+    #[arg(short, long, value_name = "DATA.json")]
+    output: PathBuf,
+    /// Seed of the campaign.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run these instances (sorted *.json files) instead of generating them.
+    #[arg(long, value_name = "DIR")]
+    instances: Option<PathBuf>,
+    /// With --instances: reuse them in turn when there are fewer than number_trials.
+    #[arg(long, requires = "instances")]
+    repeat_instances: bool,
+    /// The controller.
+    #[arg(long, value_enum, default_value = "chainsynth")]
+    controller: ControllerArg,
+    /// Also run this controller on the same instances (data in DATA.<name>.json).
+    #[arg(long, value_enum)]
+    compare: Option<ControllerArg>,
+    /// Worker threads.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Run only shard I of N (trials with index = I mod N).
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Write campaign plots into this folder.
+    #[arg(long, value_name = "DIR")]
+    svg: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -310,27 +320,14 @@ fn load_with_formula(args: &ProblemArgs) -> Result<Problem, Failure> {
     }
 }
 
-/// Writes a file atomically: a temporary file beside it, then a rename.
-pub fn write_atomically(path: &Path, contents: &[u8]) -> std::io::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let temporary = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    std::fs::write(&temporary, contents)?;
-    std::fs::rename(&temporary, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&temporary);
-    })
+/// Writes an output file (atomically, or through to a device, FIFO or
+/// symlink target); a failure is bad input naming the file.
+fn save(path: &Path, contents: &[u8]) -> Result<(), Failure> {
+    crate::io::write_file(path, contents).map_err(|e| cannot_write(path, e))
 }
 
-/// Writes an output file atomically; a failure is bad input naming the file.
-fn save(path: &Path, contents: &[u8]) -> Result<(), Failure> {
-    write_atomically(path, contents)
-        .map_err(|e| Failure::BadInput(format!("error: cannot write {}: {e}", path.display())))
+fn cannot_write(path: &Path, e: std::io::Error) -> Failure {
+    Failure::BadInput(format!("error: cannot write {}: {e}", path.display()))
 }
 
 /// Creates an output folder; a failure is bad input naming the folder.
@@ -346,134 +343,19 @@ fn run(command: Command) -> Result<i32, Failure> {
             limits,
             json,
             certificate,
-        } => {
-            let p = load_with_formula(&problem)?;
-            let options = decide_options(&limits)?;
-            let started = Instant::now();
-            let (verdict, stats) = product::decide(&p, &options);
-            let elapsed = started.elapsed();
-            let reason = product::reason(&verdict, &p);
-            let (word, code) = match &verdict {
-                Realizability::Realizable(_) => ("REALIZABLE", EXIT_REALIZABLE),
-                Realizability::Unrealizable(_) => ("UNREALIZABLE", EXIT_UNREALIZABLE),
-                Realizability::Unknown(_) => ("UNKNOWN", EXIT_UNKNOWN),
-            };
-            if json {
-                let value = serde_json::json!({
-                    "verdict": word,
-                    "reason": reason,
-                    "formula": p.formula.to_string(),
-                    "stats": stats,
-                    "seconds": elapsed.as_secs_f64(),
-                });
-                say(&format!("{value}\n"));
-            } else {
-                say(&format!("{word}\n{reason}\n"));
-            }
-            if let Some(path) = certificate {
-                let cert = crate::certificate::Certificate::new(&p, &verdict);
-                let text = serde_json::to_string_pretty(&cert)
-                    .map_err(|e| Failure::Internal(e.to_string()))?;
-                save(&path, text.as_bytes())?;
-            }
-            Ok(code)
-        }
+        } => check(&problem, &limits, json, certificate.as_deref()),
         Command::Gen {
             conf,
             seed,
             count,
             out,
-        } => {
-            let conf = trial_conf(&conf)?;
-            match out {
-                None => say(&spec::to_json(&crate::trials::generate(&conf, seed, 0))),
-                Some(dir) => {
-                    make_dir(&dir)?;
-                    for k in 0..count {
-                        let p = crate::trials::generate(&conf, seed, k);
-                        let path = dir.join(format!("{k:03}.json"));
-                        save(&path, spec::to_json(&p).as_bytes())?;
-                    }
-                }
-            }
-            Ok(0)
-        }
-        Command::Trials {
-            conf,
+        } => gen(&conf, seed, count, out.as_deref()),
+        Command::Trials(args) => trials(&args),
+        Command::Merge {
+            shards,
             output,
-            seed,
-            instances,
-            controller,
-            compare,
-            jobs,
-            shard,
-            svg,
-        } => {
-            let text = read_text(&conf).map_err(Failure::BadInput)?;
-            let parsed: crate::trials::TrialConf = serde_json::from_str(&text).map_err(|e| {
-                Failure::BadInput(format!(
-                    "error: {}:{}:{}: not a trial configuration: {e}",
-                    conf.display(),
-                    e.line(),
-                    e.column()
-                ))
-            })?;
-            parsed
-                .validate()
-                .map_err(|e| Failure::BadInput(format!("error: {}: {e}", conf.display())))?;
-            let shard = parse_shard(shard.as_deref())?;
-            let problems = match instances {
-                Some(dir) => Some(load_instances(&dir)?),
-                None => None,
-            };
-            let mut controllers = vec![crate::trials::Controller::from(controller)];
-            if let Some(c) = compare {
-                controllers.push(c.into());
-            }
-            let campaign = crate::trials::campaign::Campaign {
-                conf: parsed,
-                seed,
-                problems,
-                shard,
-                jobs: jobs.max(1),
-            };
-            let mut totals = Vec::new();
-            for (k, c) in controllers.iter().enumerate() {
-                let results = campaign.run(*c).map_err(Failure::Internal)?;
-                let path = if k == 0 {
-                    output.clone()
-                } else {
-                    with_suffix(&output, c.name())
-                };
-                let data = campaign.data_file(&results);
-                save(&path, data.as_bytes())?;
-                let summaries: Vec<_> = results.into_iter().map(|r| r.summary).collect();
-                say(&crate::trials::campaign::summary_table(
-                    c.name(),
-                    &summaries,
-                ));
-                totals.push((c.name(), summaries));
-            }
-            if let Some(dir) = svg {
-                make_dir(&dir)?;
-                for (name, text) in crate::report::campaign_plots(&totals) {
-                    let path = dir.join(name);
-                    save(&path, text.as_bytes())?;
-                }
-            }
-            Ok(0)
-        }
-        Command::Merge { shards, output } => {
-            let texts: Vec<(String, String)> = shards
-                .iter()
-                .map(|p| read_text(p).map(|t| (p.display().to_string(), t)))
-                .collect::<Result<_, _>>()
-                .map_err(Failure::BadInput)?;
-            let merged = crate::trials::campaign::merge(&texts)
-                .map_err(|e| Failure::BadInput(format!("error: {e}")))?;
-            save(&output, merged.as_bytes())?;
-            Ok(0)
-        }
+            allow_partial,
+        } => merge(&shards, &output, allow_partial),
         Command::Translate {
             formula,
             from,
@@ -481,147 +363,288 @@ fn run(command: Command) -> Result<i32, Failure> {
             dot,
             buchi,
             timeout,
-        } => {
-            let (f, name) = match (formula, from) {
-                (Some(text), None) => (crate::ltl::parse_named("<formula>", &text)?.formula, text),
-                (None, Some(path)) => {
-                    let p = load(&path)?;
-                    (p.formula.clone(), p.formula.to_string())
-                }
-                _ => {
-                    return Err(Failure::BadInput(
-                        "error: give either a FORMULA or --from FILE".into(),
-                    ))
-                }
-            };
-            let limits = crate::automaton::TranslateLimits {
-                deadline: decide_options(&Limits {
-                    timeout,
-                    max_cells: usize::MAX,
-                })?
-                .deadline,
-                max_states: None,
-            };
-            let mut a = match crate::automaton::translate_limited(&f, &limits) {
-                Ok(a) => a,
-                Err(e) => {
-                    say(&format!("UNKNOWN\n{e}\n"));
-                    return Ok(EXIT_UNKNOWN);
-                }
-            };
-            if buchi {
-                a = degeneralize(&a);
+        } => translate(formula, from.as_deref(), dot, buchi, timeout),
+        Command::Synth(args) => synth(&args),
+        Command::Verify { problem, evidence } => verify(&problem, &evidence),
+        Command::Fmt { file, json } => fmt(&file, json),
+    }
+}
+
+fn check(
+    problem: &ProblemArgs,
+    limits: &Limits,
+    json: bool,
+    certificate: Option<&Path>,
+) -> Result<i32, Failure> {
+    let p = load_with_formula(problem)?;
+    let options = decide_options(limits)?;
+    let started = Instant::now();
+    let (verdict, stats) = product::decide(&p, &options);
+    let elapsed = started.elapsed();
+    let reason = product::reason(&verdict, &p);
+    if json {
+        let value = serde_json::json!({
+            "verdict": verdict.verdict(),
+            "reason": reason,
+            "formula": p.formula.to_string(),
+            "stats": stats,
+            "seconds": elapsed.as_secs_f64(),
+        });
+        say(&format!("{value}\n"));
+    } else {
+        say(&format!("{}\n{reason}\n", verdict.verdict()));
+    }
+    if let Some(path) = certificate {
+        let cert = crate::certificate::Certificate::new(&p, &verdict);
+        let text =
+            serde_json::to_string_pretty(&cert).map_err(|e| Failure::Internal(e.to_string()))?;
+        save(path, text.as_bytes())?;
+    }
+    Ok(verdict.verdict().exit_code())
+}
+
+fn gen(conf: &ConfArgs, seed: u64, count: usize, out: Option<&Path>) -> Result<i32, Failure> {
+    let conf = trial_conf(conf)?;
+    match out {
+        None => say(&spec::to_json(&crate::trials::generate(&conf, seed, 0))),
+        Some(dir) => {
+            make_dir(dir)?;
+            for k in 0..count {
+                let p = crate::trials::generate(&conf, seed, k);
+                save(
+                    &dir.join(format!("{k:03}.json")),
+                    spec::to_json(&p).as_bytes(),
+                )?;
             }
-            let mut out = std::io::stdout().lock();
-            let written = if dot {
-                write_dot(&a, &mut out)
-            } else {
-                write_hoa(&a, Some(&name), &mut out)
-            };
-            match written.and_then(|_| out.flush()) {
-                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                    return Err(Failure::Internal(e.to_string()))
-                }
-                _ => {}
-            }
-            Ok(0)
-        }
-        Command::Synth {
-            problem,
-            limits,
-            output,
-            svg,
-            model,
-            cycles,
-            duration,
-        } => {
-            let p = load_with_formula(&problem)?;
-            let model = match model {
-                ModelArg::Euler => crate::control::Model::Euler,
-                ModelArg::Zoh => crate::control::Model::Zoh,
-            };
-            if let Some(t) = duration {
-                if !(t.is_finite() && t > 0.0) {
-                    return Err(Failure::BadInput(format!(
-                        "error: --duration must be a positive number of seconds, not {t}"
-                    )));
-                }
-            }
-            let options = crate::synth::SynthOptions {
-                decide: decide_options(&limits)?,
-                sim: crate::sim::SimOptions {
-                    model,
-                    cycles: cycles.max(1),
-                    duration,
-                    ..Default::default()
-                },
-                ..Default::default()
-            };
-            let run = crate::synth::synthesize(&p, &options);
-            say(&summary(&run));
-            if let Some(path) = output {
-                let report = crate::report::run_report(&p, &run, model);
-                save(&path, report.to_string().as_bytes())?;
-            }
-            if let Some(path) = svg {
-                save(&path, crate::report::picture(&p, &run).as_bytes())?;
-            }
-            Ok(match (&run.verdict, &run.failure) {
-                (Realizability::Realizable(_), Some(_)) => EXIT_INTERNAL,
-                (Realizability::Realizable(_), None) => EXIT_REALIZABLE,
-                (Realizability::Unrealizable(_), _) => EXIT_UNREALIZABLE,
-                (Realizability::Unknown(_), _) => EXIT_UNKNOWN,
-            })
-        }
-        Command::Verify { problem, evidence } => {
-            let p = load_with_formula(&problem)?;
-            let text = read_text(&evidence).map_err(Failure::BadInput)?;
-            let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
-                Failure::BadInput(format!(
-                    "error: {}:{}:{}: invalid JSON: {e}",
-                    evidence.display(),
-                    e.line(),
-                    e.column()
-                ))
-            })?;
-            if value.get("trajectory").is_some() {
-                return verify_run(&p, &evidence, value);
-            }
-            let cert: crate::certificate::Certificate =
-                serde_json::from_value(value).map_err(|e| {
-                    Failure::BadInput(format!(
-                        "error: {}: not a chainsynth certificate or run report: {e}",
-                        evidence.display()
-                    ))
-                })?;
-            Ok(match crate::verify::verify_certificate(&p, &cert) {
-                crate::verify::CertificateCheck::Valid => {
-                    say(&format!(
-                        "VALID\nthe {} certificate holds\n",
-                        cert.verdict.to_lowercase()
-                    ));
-                    0
-                }
-                crate::verify::CertificateCheck::Invalid(why) => {
-                    say(&format!("INVALID\n{why}\n"));
-                    EXIT_UNREALIZABLE
-                }
-                crate::verify::CertificateCheck::Unchecked(why) => {
-                    say(&format!("UNCHECKED\n{why}\n"));
-                    EXIT_UNKNOWN
-                }
-            })
-        }
-        Command::Fmt { file, json } => {
-            let p = load(&file)?;
-            say(&if json {
-                spec::to_json(&p)
-            } else {
-                spec::print(&p)
-            });
-            Ok(0)
         }
     }
+    Ok(0)
+}
+
+fn trials(args: &TrialsArgs) -> Result<i32, Failure> {
+    let text = read_text(&args.conf).map_err(Failure::BadInput)?;
+    let name = args.conf.display().to_string();
+    let conf = crate::trials::TrialConf::from_json(&name, &text)
+        .map_err(|e| Failure::BadInput(format!("error: {e}")))?;
+    let conf_as_given: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| Failure::Internal(e.to_string()))?;
+    let shard = parse_shard(args.shard.as_deref())?;
+    let problems = match &args.instances {
+        Some(dir) => Some(load_instances(dir, &conf, args.repeat_instances)?),
+        None => None,
+    };
+    let mut controllers = vec![crate::trials::Controller::from(args.controller)];
+    controllers.extend(args.compare.map(crate::trials::Controller::from));
+    let campaign = crate::trials::campaign::Campaign {
+        conf,
+        conf_as_given,
+        seed: args.seed,
+        problems,
+        shard,
+        jobs: args.jobs.max(1),
+    };
+    let mut totals = Vec::new();
+    for (k, c) in controllers.iter().enumerate() {
+        let path = if k == 0 {
+            args.output.clone()
+        } else {
+            with_suffix(&args.output, c.name())
+        };
+        let bar = progress_bar(c.name(), campaign.shard_len());
+        let mut out = crate::io::Output::create(&path).map_err(|e| cannot_write(&path, e))?;
+        let summaries = campaign
+            .run(*c, out.writer(), &|| bar.inc(1))
+            .map_err(|e| Failure::BadInput(format!("error: {}: {e}", path.display())))?;
+        bar.finish_and_clear();
+        out.commit().map_err(|e| cannot_write(&path, e))?;
+        say(&crate::trials::campaign::summary_table(
+            c.name(),
+            &summaries,
+        ));
+        totals.push((c.name(), summaries));
+    }
+    if let Some(dir) = &args.svg {
+        make_dir(dir)?;
+        for (name, text) in crate::report::campaign_plots(&totals) {
+            save(&dir.join(name), text.as_bytes())?;
+        }
+    }
+    Ok(0)
+}
+
+/// A progress bar on a terminal (indicatif hides it in pipes).
+fn progress_bar(name: &str, len: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{prefix} [{bar:30}] {pos}/{len} trials, {eta} left",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar.set_prefix(name.to_string());
+    bar
+}
+
+fn merge(shards: &[PathBuf], output: &Path, allow_partial: bool) -> Result<i32, Failure> {
+    let texts: Vec<(String, String)> = shards
+        .iter()
+        .map(|p| read_text(p).map(|t| (p.display().to_string(), t)))
+        .collect::<Result<_, _>>()
+        .map_err(Failure::BadInput)?;
+    let merged = crate::trials::campaign::merge(&texts, allow_partial)
+        .map_err(|e| Failure::BadInput(format!("error: {e}")))?;
+    save(output, merged.as_bytes())?;
+    Ok(0)
+}
+
+fn translate(
+    formula: Option<String>,
+    from: Option<&Path>,
+    dot: bool,
+    buchi: bool,
+    timeout: Option<f64>,
+) -> Result<i32, Failure> {
+    let (f, name) = match (formula, from) {
+        (Some(text), None) => (crate::ltl::parse_named("<formula>", &text)?.formula, text),
+        (None, Some(path)) => {
+            let p = load(path)?;
+            (p.formula.clone(), p.formula.to_string())
+        }
+        _ => {
+            return Err(Failure::BadInput(
+                "error: give either a FORMULA or --from FILE".into(),
+            ))
+        }
+    };
+    let limits = crate::automaton::TranslateLimits {
+        deadline: decide_options(&Limits {
+            timeout,
+            max_cells: usize::MAX,
+        })?
+        .deadline,
+        max_states: None,
+    };
+    let mut a = match crate::automaton::translate_limited(&f, &limits) {
+        Ok(a) => a,
+        Err(e) => {
+            say(&format!("UNKNOWN\n{e}\n"));
+            return Ok(Verdict::Unknown.exit_code());
+        }
+    };
+    if buchi {
+        a = degeneralize(&a);
+    }
+    let mut out = std::io::stdout().lock();
+    let written = if dot {
+        write_dot(&a, &mut out)
+    } else {
+        write_hoa(&a, Some(&name), &mut out)
+    };
+    match written.and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(Failure::Internal(e.to_string()))
+        }
+        _ => Ok(0),
+    }
+}
+
+fn synth(args: &SynthArgs) -> Result<i32, Failure> {
+    let p = load_with_formula(&args.problem)?;
+    let model = match args.model {
+        ModelArg::Euler => crate::control::Model::Euler,
+        ModelArg::Zoh => crate::control::Model::Zoh,
+    };
+    if let Some(t) = args.duration {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(Failure::BadInput(format!(
+                "error: --duration must be a positive number of seconds, not {t}"
+            )));
+        }
+    }
+    let options = crate::synth::SynthOptions {
+        decide: decide_options(&args.limits)?,
+        sim: crate::sim::SimOptions {
+            model,
+            cycles: args.cycles.max(1),
+            duration: args.duration,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let run = crate::synth::synthesize(&p, &options);
+    say(&summary(&run));
+    if let Some(path) = &args.output {
+        let report = crate::report::run_report(&p, &run, model);
+        let text = serde_json::to_string(&report).map_err(|e| Failure::Internal(e.to_string()))?;
+        save(path, text.as_bytes())?;
+    }
+    if let Some(path) = &args.svg {
+        save(path, crate::report::picture(&p, &run).as_bytes())?;
+    }
+    Ok(match run.verdict.verdict() {
+        // A proven answer without a verified run is a failure of synthesis.
+        Verdict::Realizable if !run.verified() => EXIT_INTERNAL,
+        verdict => verdict.exit_code(),
+    })
+}
+
+fn verify(problem: &ProblemArgs, evidence: &Path) -> Result<i32, Failure> {
+    let p = load_with_formula(problem)?;
+    let text = read_text(evidence).map_err(Failure::BadInput)?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        Failure::BadInput(format!(
+            "error: {}:{}:{}: invalid JSON: {e}",
+            evidence.display(),
+            e.line(),
+            e.column()
+        ))
+    })?;
+    if value.get("chainsynth").is_some() {
+        return verify_run(&p, evidence, &text);
+    }
+    let cert: crate::certificate::Certificate = serde_json::from_value(value).map_err(|e| {
+        Failure::BadInput(format!(
+            "error: {}: not a chainsynth certificate or run report: {e}",
+            evidence.display()
+        ))
+    })?;
+    Ok(match crate::verify::verify_certificate(&p, &cert) {
+        crate::verify::CertificateCheck::Valid => {
+            say(&format!(
+                "VALID\nthe {} certificate holds\n",
+                cert.verdict.word().to_lowercase()
+            ));
+            0
+        }
+        crate::verify::CertificateCheck::Invalid(why) => {
+            say(&format!("INVALID\n{why}\n"));
+            EXIT_INVALID
+        }
+        crate::verify::CertificateCheck::Unchecked(why) => {
+            say(&format!("UNCHECKED\n{why}\n"));
+            EXIT_UNCHECKED
+        }
+    })
+}
+
+fn fmt(file: &Path, json: bool) -> Result<i32, Failure> {
+    let p = load(file)?;
+    if json {
+        // The instance format says nothing of formulas: it means the benchmark's.
+        if !p.has_benchmark_formula() {
+            let goals: Vec<String> = p.regions.iter().map(|r| r.name.clone()).collect();
+            let obstacles: Vec<String> = p.obstacles.iter().map(|r| r.name.clone()).collect();
+            return Err(Failure::BadInput(format!(
+                "error: {}: the formula `{}` cannot be written as a version-0 instance, whose formula is always the benchmark's `{}`",
+                file.display(),
+                p.formula,
+                crate::ltl::surveillance(&goals, &obstacles)
+            )));
+        }
+        say(&spec::to_json(&p));
+    } else {
+        say(&spec::print(&p));
+    }
+    Ok(0)
 }
 
 /// The trial configuration from `--conf` and the bound options; defaults are
@@ -630,26 +653,10 @@ fn trial_conf(args: &ConfArgs) -> Result<crate::trials::TrialConf, Failure> {
     let mut conf = match &args.conf {
         Some(path) => {
             let text = read_text(path).map_err(Failure::BadInput)?;
-            serde_json::from_str(&text).map_err(|e| {
-                Failure::BadInput(format!(
-                    "error: {}:{}:{}: not a trial configuration: {e}",
-                    path.display(),
-                    e.line(),
-                    e.column()
-                ))
-            })?
+            crate::trials::TrialConf::from_json(&path.display().to_string(), &text)
+                .map_err(|e| Failure::BadInput(format!("error: {e}")))?
         }
-        None => crate::trials::TrialConf {
-            output_dim_bounds: [1, 3],
-            number_integrators_bounds: [1, 3],
-            number_goals_bounds: [1, 10],
-            number_obstacles_bounds: [0, 4],
-            period_bounds: [0.01, 0.05],
-            y: vec![10.0],
-            u: vec![1.0],
-            duration_bounds: [30.0, 60.0],
-            number_trials: 1,
-        },
+        None => crate::trials::TrialConf::mc_small(),
     };
     let pair = |v: &Option<Vec<usize>>, into: &mut [usize; 2]| {
         if let Some(v) = v {
@@ -680,7 +687,7 @@ fn trial_conf(args: &ConfArgs) -> Result<crate::trials::TrialConf, Failure> {
     Ok(conf)
 }
 
-fn parse_shard(text: Option<&str>) -> Result<(usize, usize), Failure> {
+fn parse_shard(text: Option<&str>) -> Result<(u64, u64), Failure> {
     let Some(text) = text else { return Ok((0, 1)) };
     let bad = || {
         Failure::BadInput(format!(
@@ -688,7 +695,7 @@ fn parse_shard(text: Option<&str>) -> Result<(usize, usize), Failure> {
         ))
     };
     let (i, n) = text.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (
+    let (i, n): (u64, u64) = (
         i.trim().parse().map_err(|_| bad())?,
         n.trim().parse().map_err(|_| bad())?,
     );
@@ -698,7 +705,13 @@ fn parse_shard(text: Option<&str>) -> Result<(usize, usize), Failure> {
     Ok((i, n))
 }
 
-fn load_instances(dir: &Path) -> Result<Vec<Problem>, Failure> {
+/// The sorted *.json instances of `dir`; fewer than the configuration's
+/// trials is an error unless `repeat` allows reusing them in turn.
+fn load_instances(
+    dir: &Path,
+    conf: &crate::trials::TrialConf,
+    repeat: bool,
+) -> Result<Vec<Problem>, Failure> {
     let entries = std::fs::read_dir(dir)
         .map_err(|e| Failure::BadInput(format!("error: cannot read {}: {e}", dir.display())))?;
     let mut files: Vec<PathBuf> = entries
@@ -710,6 +723,14 @@ fn load_instances(dir: &Path) -> Result<Vec<Problem>, Failure> {
         return Err(Failure::BadInput(format!(
             "error: {} holds no *.json instance",
             dir.display()
+        )));
+    }
+    if (files.len() as u64) < conf.number_trials && !repeat {
+        return Err(Failure::BadInput(format!(
+            "error: {} holds {} instances but the configuration asks for {} trials; add instances, lower number_trials, or pass --repeat-instances",
+            dir.display(),
+            files.len(),
+            conf.number_trials
         )));
     }
     files.iter().map(|f| load(f)).collect()
@@ -732,7 +753,7 @@ fn summary(run: &crate::synth::Run) -> String {
     let t = &run.timings;
     let mut out = format!(
         "{}\n{}\ntimings: decide {:.3} ms, plan {:.3} ms, control {:.3} ms, simulate {:.3} ms, verify {:.3} ms\n",
-        crate::report::verdict_word(&run.verdict),
+        run.verdict.verdict(),
         run.reason,
         t.decide_ms,
         t.plan_ms,
@@ -784,65 +805,33 @@ fn summary(run: &crate::synth::Run) -> String {
     out
 }
 
-/// `verify FILE RUN.json`: re-checks the trajectory of a run report.
-fn verify_run(p: &Problem, path: &Path, value: serde_json::Value) -> Result<i32, Failure> {
-    let bad = |m: String| Failure::BadInput(format!("error: {}: {m}", path.display()));
-    let file: crate::report::RunFile =
-        serde_json::from_value(value).map_err(|e| bad(format!("not a run report: {e}")))?;
-    if file.chainsynth.formula != p.formula.to_string() {
-        return Err(bad(format!(
-            "the run is for `{}`, not `{}`",
-            file.chainsynth.formula, p.formula
-        )));
-    }
-    if !(file.chainsynth.dt.is_finite() && file.chainsynth.dt > 0.0) {
-        return Err(bad("dt must be a positive number".into()));
-    }
-    let (states, inputs) =
-        crate::report::split_rows(&file.trajectory, p.dims, p.order).map_err(bad)?;
-    let stepping = match file.chainsynth.model {
-        crate::control::Model::Euler => crate::verify::Stepping::Euler,
-        crate::control::Model::Zoh => crate::verify::Stepping::Zoh,
-    };
-    let cycles = file.chainsynth.cycle_starts.unwrap_or_default();
-    let check = crate::verify::verify_trajectory(
-        p,
-        &states,
-        &inputs,
-        file.chainsynth.dt,
-        stepping,
-        &cycles,
-    );
-    let mut out = String::from(if check.passed() {
-        "VALID\n"
-    } else {
-        "INVALID\n"
-    });
-    for v in check.violations.iter().take(10) {
-        out.push_str(&format!("sample {}: {}\n", v.sample, v.what));
-    }
-    if check.violations.len() > 10 {
-        out.push_str(&format!(
-            "... and {} more violations\n",
-            check.violations.len() - 10
-        ));
-    }
-    if check.formula_holds == Some(false) {
-        out.push_str("the formula does not hold on the run's word\n");
-    }
-    if check.passed() {
-        out.push_str(&format!(
-            "{} samples: no violation; formula {}\n",
-            states.len(),
-            if check.formula_holds == Some(true) {
-                "holds"
-            } else {
-                "not evaluated (no complete cycle)"
-            }
-        ));
-    }
-    say(&out);
-    Ok(if check.passed() { 0 } else { EXIT_UNREALIZABLE })
+/// `verify FILE RUN.json`: re-checks a run report.
+fn verify_run(p: &Problem, path: &Path, text: &str) -> Result<i32, Failure> {
+    let report: crate::record::RunReport = serde_json::from_str(text).map_err(|e| {
+        Failure::BadInput(format!(
+            "error: {}:{}:{}: not a run report in dynamaestro's layout: {e}",
+            path.display(),
+            e.line(),
+            e.column()
+        ))
+    })?;
+    let check = crate::verify::verify_run_report(p, &report)
+        .map_err(|m| Failure::BadInput(format!("error: {}: {m}", path.display())))?;
+    Ok(match check {
+        crate::verify::RunCheck::Valid(c) => {
+            say(&format!(
+                "VALID\n{} samples: no violation; the formula holds on the last of {} complete cycles\n",
+                report.record.trajectory.map_or(0, |t| t.len() + 1),
+                report.chainsynth.cycle_starts.map_or(0, |c| c.len() - 1)
+            ));
+            let _ = c;
+            0
+        }
+        crate::verify::RunCheck::Invalid(why) => {
+            say(&format!("INVALID\n{}\n", why.join("\n")));
+            EXIT_INVALID
+        }
+    })
 }
 
 /// Writes to standard output; a closed pipe (as with `| head`) is not an error.

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::{discretize, lqr, Gain, Model};
 use crate::plan::{plan, PlanOptions, Polyline};
 use crate::product::{decide, reason, DecideOptions, DecisionStats, Realizability, Witness};
+use crate::record::Stamp;
 use crate::sim::{simulate, SimOptions, Trajectory};
 use crate::spec::Problem;
 use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
@@ -45,9 +46,11 @@ pub struct Timings {
 }
 
 impl Timings {
-    /// Time from receiving the problem to the first input (decide, plan, control), in seconds.
+    /// The benchmark's decision time: from having the instance to the proven
+    /// answer, in seconds. Execution begins then (holding the chain at rest
+    /// while the plan is made), so nothing else counts.
     pub fn decision_seconds(&self) -> f64 {
-        (self.decide_ms + self.plan_ms + self.control_ms) / 1e3
+        self.decide_ms / 1e3
     }
 }
 
@@ -74,9 +77,27 @@ pub struct Run {
     pub timings: Timings,
     /// Sample period used.
     pub dt: f64,
+    /// When the problem was received (system clock).
+    pub start_time: Stamp,
+    /// When the answer was proven and execution began.
+    pub decision_time: Stamp,
+    /// Samples at the start of the trajectory in which the chain is held at
+    /// rest (input 0) while the plan and the gain are computed; the plan
+    /// starts from Xinit at the period boundary after they are ready.
+    pub hold_steps: usize,
 }
 
 impl Run {
+    /// Whether the run was made and verified: no violation, and the formula
+    /// evaluated and holding on complete, periodic cycles.
+    pub fn verified(&self) -> bool {
+        self.failure.is_none()
+            && self
+                .check
+                .as_ref()
+                .is_some_and(|c| c.passed() && c.formula_holds == Some(true) && c.periodic)
+    }
+
     /// The witness of a realizable answer.
     pub fn witness(&self) -> Option<&Witness> {
         match &self.verdict {
@@ -108,12 +129,14 @@ fn ms(since: Instant) -> f64 {
 /// ```
 pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     let dt = problem.period.unwrap_or(DEFAULT_PERIOD);
+    let start_time = Stamp::now();
     let started = Instant::now();
     let (verdict, stats) = decide(problem, &options.decide);
     let mut timings = Timings {
         decide_ms: ms(started),
         ..Timings::default()
     };
+    let decision_time = start_time.after(timings.decide_ms / 1e3);
     let mut run = Run {
         reason: reason(&verdict, problem),
         verdict,
@@ -125,6 +148,9 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
         failure: None,
         timings: timings.clone(),
         dt,
+        start_time,
+        decision_time,
+        hold_steps: 0,
     };
     let Realizability::Realizable(witness) = &run.verdict else {
         return run;
@@ -163,17 +189,32 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
             return run;
         }
     };
+    // Execution began at the decision: the chain is held at rest (input 0
+    // keeps a state at rest where it is) until the plan and gain are ready,
+    // and the plan starts at the next period boundary.
+    let preparing = (timings.plan_ms + timings.control_ms) / 1e3;
+    run.hold_steps = if problem.starts_at_rest() {
+        (preparing / dt).ceil() as usize
+    } else {
+        0
+    };
     if !options.skip_simulation {
         let started = Instant::now();
-        let trajectory = simulate(
+        let mut sim = options.sim.clone();
+        if let Some(total) = sim.duration {
+            let held = run.hold_steps as f64 * dt;
+            sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
+        }
+        let mut trajectory = simulate(
             &polyline,
             &problem.init,
             &problem.input,
             problem.order,
             dt,
             &gain,
-            &options.sim,
+            &sim,
         );
+        hold_at_start(&mut trajectory, &problem.init, run.hold_steps);
         timings.simulate_ms = ms(started);
         let started = Instant::now();
         let stepping = match options.sim.model {
@@ -189,7 +230,14 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
             &trajectory.cycle_starts,
         );
         timings.verify_ms = ms(started);
-        if !check.passed() {
+        if check.passed() && check.formula_holds.is_none() {
+            run.failure = Some(
+                "the run is not verified: it holds no complete cycle, so the formula was not evaluated (simulate longer)".into(),
+            );
+        } else if check.passed() && !check.periodic {
+            run.failure =
+                Some("the run is not verified: its last cycle does not end where it began".into());
+        } else if !check.passed() {
             run.failure = Some(match check.violations.first() {
                 Some(v) => format!("verification failed at sample {}: {}", v.sample, v.what),
                 None => {
@@ -204,4 +252,19 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     run.gain = Some(gain);
     run.timings = timings;
     run
+}
+
+/// Puts `steps` samples at rest at `init`, with input 0, before the trajectory.
+fn hold_at_start(trajectory: &mut Trajectory, init: &[f64], steps: usize) {
+    if steps == 0 {
+        return;
+    }
+    let d = trajectory.inputs.first().map_or(0, Vec::len);
+    let held = std::iter::repeat_n(init.to_vec(), steps);
+    trajectory.states.splice(0..0, held);
+    let zeros = std::iter::repeat_n(vec![0.0; d], steps);
+    trajectory.inputs.splice(0..0, zeros);
+    for c in &mut trajectory.cycle_starts {
+        *c += steps;
+    }
 }

@@ -8,7 +8,7 @@ use common::chainsynth;
 use std::path::{Path, PathBuf};
 
 use chainsynth::spec;
-use chainsynth::trials::{run_trial, Controller, TrialRecord};
+use chainsynth::trials::{run_trial, Controller, TrialEntry};
 use chainsynth::verify::{verify_trajectory, Stepping};
 
 fn temp(name: &str) -> PathBuf {
@@ -24,8 +24,64 @@ fn load(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// Every field of a trial has dynamaestro's type: `duration` an integer,
+/// `start_time` and `decision_time` integer pairs, rows integer pairs then
+/// numbers; no `trajectory` key unless declared realizable.
+fn assert_dynamaestro_types(t: &serde_json::Value) {
+    assert!(t["duration"].is_u64(), "{}", t["duration"]);
+    let pair = |v: &serde_json::Value| {
+        let a = v.as_array().unwrap();
+        a.len() == 2 && a[0].is_u64() && a[1].as_u64().is_some_and(|n| n < 1_000_000_000)
+    };
+    assert!(pair(&t["start_time"]));
+    if t.get("decision_time").is_some() {
+        assert!(pair(&t["decision_time"]));
+        assert!(t["realizable"].is_boolean());
+    }
+    match t.get("trajectory") {
+        Some(rows) => {
+            assert_eq!(t["realizable"], true);
+            for row in rows.as_array().unwrap() {
+                let row = row.as_array().unwrap();
+                assert!(row[0].is_u64() && row[1].is_u64());
+                assert!(row[2..].iter().all(|v| v.is_f64() || v.is_i64()));
+            }
+        }
+        None => assert_ne!(t["realizable"], true),
+    }
+}
+
+/// Replays the rows as the benchmark pairs them, written here apart from the
+/// library: from Xinit, each row's state is forward Euler of the previous
+/// state under that row's input for one period. Returns the largest error.
+fn replay_error(p: &spec::Problem, rows: &[serde_json::Value]) -> f64 {
+    let (d, r) = (p.dims, p.order);
+    let dt = p.period.unwrap();
+    let mut x = p.init.clone();
+    let mut worst: f64 = 0.0;
+    for row in rows {
+        let row: Vec<f64> = row.as_array().unwrap()[2..]
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let (u, state) = row.split_at(d);
+        let mut next = x.clone();
+        for j in 0..d {
+            for i in 0..r - 1 {
+                next[i * d + j] = x[i * d + j] + dt * x[(i + 1) * d + j];
+            }
+            next[(r - 1) * d + j] = x[(r - 1) * d + j] + dt * u[j];
+        }
+        for (a, b) in next.iter().zip(state) {
+            worst = worst.max((a - b).abs() / (1.0 + a.abs()));
+        }
+        x = state.to_vec();
+    }
+    worst
+}
+
 #[test]
-fn data_files_load_back_and_verify() {
+fn data_files_have_dynamaestros_layout_and_pairing() {
     let dir = temp("verify");
     let conf = dir.join("conf.json");
     std::fs::write(&conf, CONF).unwrap();
@@ -49,17 +105,28 @@ fn data_files_load_back_and_verify() {
     for file in [data.clone(), dir.join("data.reference-lqr.json")] {
         let v = load(&file);
         assert_eq!(v["version"], 0);
+        assert_eq!(v["trialconf"], load(&conf), "the configuration as given");
+        assert_eq!(
+            v["date"].as_str().unwrap().len(),
+            "2016-05-16 12:00:00".len()
+        );
         let trials = v["trials"].as_array().unwrap();
         assert_eq!(trials.len(), 12);
         for t in trials {
-            let record: TrialRecord = serde_json::from_value(t.clone()).unwrap();
-            let p = spec::from_json("instance", &record.problem_instance.to_string()).unwrap();
-            if record.trajectory.is_empty() {
-                assert!(!record.realizable);
+            assert_dynamaestro_types(t);
+            let Some(rows) = t.get("trajectory") else {
                 continue;
-            }
-            let (states, inputs) =
-                chainsynth::report::split_rows(&record.trajectory, p.dims, p.order).unwrap();
+            };
+            let p = spec::from_json("instance", &t["problem_instance"].to_string()).unwrap();
+            let rows = rows.as_array().unwrap();
+            assert!(
+                replay_error(&p, rows) <= 1e-9,
+                "{file:?} trial {}",
+                t["index"]
+            );
+            let record: TrialEntry = serde_json::from_value(t.clone()).unwrap();
+            let rows = record.record.trajectory.unwrap();
+            let (states, inputs) = chainsynth::record::samples(&rows, &p.init, p.dims).unwrap();
             let check = verify_trajectory(
                 &p,
                 &states,
@@ -67,14 +134,6 @@ fn data_files_load_back_and_verify() {
                 p.period.unwrap(),
                 Stepping::Euler,
                 &[],
-            );
-            // Rows always follow the benchmark's stepping; chainsynth's are also safe.
-            assert!(
-                check
-                    .violations
-                    .iter()
-                    .all(|v| !v.what.contains("does not follow")),
-                "{file:?}"
             );
             if file == data {
                 assert!(
@@ -90,15 +149,67 @@ fn data_files_load_back_and_verify() {
 }
 
 #[test]
+fn the_benchmarks_own_configuration_runs() {
+    let conf = common::data().join("trialconf/mc-small-out3-order3.json");
+    let dir = temp("real-conf");
+    let data = dir.join("data.json");
+    let o = chainsynth(&[
+        "trials",
+        conf.to_str().unwrap(),
+        "-o",
+        data.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let v = load(&data);
+    assert_eq!(v["trialconf"]["problem_domain"], "integrator_chains");
+    let trials = v["trials"].as_array().unwrap();
+    assert_eq!(trials.len(), 5);
+    for t in trials {
+        assert_dynamaestro_types(t);
+        assert!((30..=60).contains(&t["duration"].as_u64().unwrap()));
+    }
+    // Another version or domain is a located error.
+    let text = std::fs::read_to_string(&conf).unwrap();
+    for (from, to, key) in [
+        ("\"version\": 0", "\"version\": 1", "version"),
+        ("\"integrator_chains\"", "\"scaling\"", "problem_domain"),
+        ("\"Y\": [10]", "\"Y\": [1e308]", "Y"),
+    ] {
+        let bad = dir.join("bad.json");
+        std::fs::write(&bad, text.replace(from, to)).unwrap();
+        let o = chainsynth(&[
+            "trials",
+            bad.to_str().unwrap(),
+            "-o",
+            data.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{stderr}");
+        let line = text.lines().position(|l| l.contains(from)).unwrap() + 1;
+        assert!(
+            stderr.contains(&format!("bad.json:{line}:")),
+            "{key}: {stderr}"
+        );
+        assert!(stderr.contains(key), "{stderr}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn scores_follow_the_arithmetic_on_hand_checked_instances() {
     let parse = |s: &str| spec::parse("hand", s).unwrap();
     // Start inside an obstacle: chainsynth declares it unrealizable (score 0);
     // the reference controller declares it realizable and collides (-1).
     let trapped = parse("system { dims 2 order 2 input box [-1, 1]^2 period 0.05 } workspace box [-10, 10]^2
         region goal_0 = box [5, 6]^2 obstacle obstacle_0 = box [-1, 1]^2 init [0, 0] spec G !obstacle_0 & G F goal_0");
-    let ours = run_trial(0, &trapped, 30.0, Controller::Chainsynth);
+    let ours = run_trial(0, &trapped, 30, Controller::Chainsynth);
     assert_eq!((ours.summary.realizable, ours.summary.score), (false, 0.0));
-    let theirs = run_trial(0, &trapped, 30.0, Controller::ReferenceLqr);
+    let theirs = run_trial(0, &trapped, 30, Controller::ReferenceLqr);
     assert_eq!(
         (
             theirs.summary.realizable,
@@ -113,7 +224,7 @@ fn scores_follow_the_arithmetic_on_hand_checked_instances() {
         region goal_0 = box [1, 2]^2 init [0, 0] spec G F goal_0",
     );
     for c in [Controller::Chainsynth, Controller::ReferenceLqr] {
-        let r = run_trial(0, &open, 30.0, c);
+        let r = run_trial(0, &open, 30, c);
         assert!(r.summary.satisfied, "{c:?}");
         let expected = 4.0 / r.summary.decision_time;
         assert!(
@@ -128,27 +239,37 @@ fn scores_follow_the_arithmetic_on_hand_checked_instances() {
         region goal_0 = box [5, 6] obstacle wall = box [2, 3] init [0] spec G F goal_0",
     );
     assert_eq!(
-        run_trial(0, &walled, 30.0, Controller::Chainsynth)
+        run_trial(0, &walled, 30, Controller::Chainsynth)
             .summary
             .score,
         0.0
     );
     assert_eq!(
-        run_trial(0, &walled, 30.0, Controller::ReferenceLqr)
+        run_trial(0, &walled, 30, Controller::ReferenceLqr)
             .summary
             .score,
         -1.0
     );
 }
 
-/// The data file without its measured fields (times and the date).
+/// The data file without its measured fields: per trial, what the seed
+/// decides (instance, duration, declaration), not times or rows (the rows
+/// begin with the hold while planning, whose length is measured).
 fn stable(v: &serde_json::Value) -> serde_json::Value {
-    let mut v = v.clone();
-    v["date"] = serde_json::Value::Null;
-    for t in v["trials"].as_array_mut().unwrap() {
-        t["decision_time"] = serde_json::Value::Null;
-    }
-    v
+    let trials: Vec<serde_json::Value> = v["trials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| {
+            serde_json::json!([
+                t["index"],
+                t["duration"],
+                t["problem_instance"],
+                t["realizable"]
+            ])
+        })
+        .collect();
+    serde_json::json!({ "trialconf": v["trialconf"], "trials": trials })
 }
 
 #[test]

@@ -4,7 +4,7 @@
 mod common;
 
 use chainsynth::certificate::Certificate;
-use chainsynth::product::{decide, DecideOptions, Realizability, Refutation};
+use chainsynth::product::{decide, DecideOptions, Realizability, Refutation, Verdict};
 use chainsynth::spec::{self, Problem};
 use chainsynth::verify::{verify_certificate, CertificateCheck};
 
@@ -99,7 +99,7 @@ fn tampered_certificates_are_rejected() {
 
     // A false refutation.
     let mut bad = good.clone();
-    bad.verdict = "UNREALIZABLE".into();
+    bad.verdict = Verdict::Unrealizable;
     bad.witness = None;
     bad.refutation = Some(Refutation::StartInObstacle {
         obstacle: "wall".into(),
@@ -115,6 +115,14 @@ fn tampered_certificates_are_rejected() {
     assert!(matches!(
         verify_certificate(&p, &bad),
         CertificateCheck::Invalid(_)
+    ));
+
+    // A certificate of a version this verifier does not know.
+    let mut bad = good.clone();
+    bad.version = 99;
+    assert!(matches!(
+        verify_certificate(&p, &bad),
+        CertificateCheck::Invalid(why) if why.contains("version 99") || why.contains("version is 99")
     ));
 
     // A certificate for another formula.

@@ -75,7 +75,7 @@ fn files_are_written_atomically() {
     std::fs::create_dir_all(&dir).unwrap();
     let target = dir.join("out.json");
     std::fs::write(&target, "old").unwrap();
-    chainsynth::cli::write_atomically(&target, b"new contents").unwrap();
+    chainsynth::io::write_file(&target, b"new contents").unwrap();
     assert_eq!(std::fs::read_to_string(&target).unwrap(), "new contents");
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
@@ -83,6 +83,6 @@ fn files_are_written_atomically() {
         .collect();
     assert_eq!(leftovers.len(), 1, "{leftovers:?}");
     // A write into a missing folder fails and leaves the old file alone.
-    assert!(chainsynth::cli::write_atomically(&dir.join("missing/x.json"), b"x").is_err());
+    assert!(chainsynth::io::write_file(&dir.join("missing/x.json"), b"x").is_err());
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -8,12 +8,6 @@ init [0, 0] spec G F goal & G !wall";
 
 fuzz_target!(|data: &[u8]| {
     let problem = chainsynth::spec::parse("fuzz.spec", SPEC).expect("the fixed spec parses");
-    let Ok(file) = serde_json::from_slice::<chainsynth::report::RunFile>(data) else { return };
-    if !(file.chainsynth.dt.is_finite() && file.chainsynth.dt > 0.0) {
-        return;
-    }
-    if let Ok((states, inputs)) = chainsynth::report::split_rows(&file.trajectory, problem.dims, problem.order) {
-        let cycles = file.chainsynth.cycle_starts.unwrap_or_default();
-        let _ = chainsynth::verify::verify_trajectory(&problem, &states, &inputs, file.chainsynth.dt, chainsynth::verify::Stepping::Euler, &cycles);
-    }
+    let Ok(report) = serde_json::from_slice::<chainsynth::record::RunReport>(data) else { return };
+    let _ = chainsynth::verify::verify_run_report(&problem, &report);
 });

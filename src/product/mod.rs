@@ -118,6 +118,56 @@ pub enum Refutation {
     },
 }
 
+/// The word of an answer, without its evidence: what `check` prints on its
+/// first line and the exit status it ends with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "UPPERCASE")]
+pub enum Verdict {
+    /// Proven realizable.
+    Realizable,
+    /// Proven unrealizable.
+    Unrealizable,
+    /// Not decided.
+    Unknown,
+}
+
+impl Verdict {
+    /// `REALIZABLE`, `UNREALIZABLE` or `UNKNOWN`.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Realizable => "REALIZABLE",
+            Verdict::Unrealizable => "UNREALIZABLE",
+            Verdict::Unknown => "UNKNOWN",
+        }
+    }
+
+    /// The exit status (reactive synthesis competition convention): 10, 20, 30.
+    pub fn exit_code(self) -> i32 {
+        match self {
+            Verdict::Realizable => 10,
+            Verdict::Unrealizable => 20,
+            Verdict::Unknown => 30,
+        }
+    }
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str(self.word())
+    }
+}
+
+impl Realizability {
+    /// The answer's word.
+    pub fn verdict(&self) -> Verdict {
+        match self {
+            Realizability::Realizable(_) => Verdict::Realizable,
+            Realizability::Unrealizable(_) => Verdict::Unrealizable,
+            Realizability::Unknown(_) => Verdict::Unknown,
+        }
+    }
+}
+
 /// The answer: decided with evidence, or unknown with the reason.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Realizability {

@@ -68,6 +68,46 @@ impl Problem {
             .map(|r| r.name.as_str())
     }
 
+    /// Whether the formula is the benchmark's, which is all a version-0
+    /// instance can say: `G F` of every region, in any order, next to
+    /// conjuncts `G !o` or `G !(o1 | o2 ...)` over obstacles only (which the
+    /// hard constraints imply anyway).
+    pub fn has_benchmark_formula(&self) -> bool {
+        let conjuncts: Vec<&Formula> = match &self.formula {
+            Formula::And(parts) => parts.iter().collect(),
+            Formula::True => Vec::new(),
+            other => vec![other],
+        };
+        let is_obstacle = |f: &Formula| matches!(f, Formula::Atom(a) if self.obstacles.iter().any(|o| &o.name == a));
+        let mut visited = Vec::new();
+        for c in conjuncts {
+            match c {
+                Formula::Globally(inner) => match inner.as_ref() {
+                    Formula::Finally(goal) => match goal.as_ref() {
+                        Formula::Atom(g) if self.regions.iter().any(|r| &r.name == g) => {
+                            visited.push(g.as_str())
+                        }
+                        _ => return false,
+                    },
+                    Formula::Not(avoided) => {
+                        let fine = match avoided.as_ref() {
+                            Formula::Or(parts) => parts.iter().all(is_obstacle),
+                            other => is_obstacle(other),
+                        };
+                        if !fine {
+                            return false;
+                        }
+                    }
+                    _ => return false,
+                },
+                _ => return false,
+            }
+        }
+        visited.sort_unstable();
+        visited.dedup();
+        visited.len() == self.regions.len()
+    }
+
     /// The same world with another task, parsed from `text` (Spot or SPIN syntax);
     /// every proposition must name a region or obstacle.
     pub fn with_formula(&self, text: &str) -> Result<Problem, SpecErrors> {

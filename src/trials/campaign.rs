@@ -1,11 +1,13 @@
 //! A campaign: trials spread over threads (rayon), a progress bar on a
 //! terminal, data files in the benchmark's layout, summaries, shard merging.
 
+use std::io::Write;
+
 use rayon::prelude::*;
 use serde_json::Value;
 
 use super::{
-    generate, now_iso8601, run_trial, shard_indices, trial_duration, Controller, TrialConf,
+    generate, now_utc, run_trial, shard_indices, trial_duration, Controller, TrialConf,
     TrialResult, TrialSummary,
 };
 use crate::spec::Problem;
@@ -14,68 +16,96 @@ use crate::spec::Problem;
 pub struct Campaign {
     /// The trial configuration.
     pub conf: TrialConf,
+    /// The configuration as given (the data file's `trialconf`).
+    pub conf_as_given: Value,
     /// The campaign's seed.
     pub seed: u64,
     /// Instances to run instead of generated ones (trial k runs instance k mod n).
     pub problems: Option<Vec<Problem>>,
     /// This shard: (index, count).
-    pub shard: (usize, usize),
+    pub shard: (u64, u64),
     /// Worker threads.
     pub jobs: usize,
 }
 
+/// Trials run at once between writes: bounds the memory a campaign holds.
+const TRIALS_PER_BATCH: usize = 64;
+
 impl Campaign {
-    fn problem(&self, index: usize) -> Problem {
+    fn problem(&self, index: u64) -> Problem {
         match &self.problems {
-            Some(list) => list[index % list.len()].clone(),
-            None => generate(&self.conf, self.seed, index),
+            Some(list) => list[(index % list.len() as u64) as usize].clone(),
+            None => generate(&self.conf, self.seed, index as usize),
         }
     }
 
-    /// Runs this shard's trials with `controller`, in trial order.
-    pub fn run(&self, controller: Controller) -> Result<Vec<TrialResult>, String> {
-        let indices = shard_indices(self.conf.number_trials, self.shard);
-        let bar = indicatif::ProgressBar::new(indices.len() as u64);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{prefix} [{bar:30}] {pos}/{len} trials, {eta} left",
-            )
-            .map_err(|e| e.to_string())?
-            .progress_chars("=> "),
-        );
-        bar.set_prefix(controller.name());
+    /// How many trials this shard runs.
+    pub fn shard_len(&self) -> u64 {
+        shard_indices(self.conf.number_trials, self.shard).count() as u64
+    }
+
+    /// Runs this shard's trials with `controller` and streams the data file
+    /// (`{"version": 0, "date", "trialconf", ..., "trials": [...]}`) to `out`
+    /// in trial order, a batch at a time; `done` is called as each trial ends.
+    ///
+    /// # Errors
+    /// The thread pool cannot start, or writing fails.
+    pub fn run(
+        &self,
+        controller: Controller,
+        out: &mut impl Write,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<Vec<TrialSummary>, String> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(self.jobs)
             .build()
             .map_err(|e| e.to_string())?;
-        let results = pool.install(|| {
-            indices
-                .par_iter()
-                .map(|&k| {
-                    let duration = trial_duration(&self.conf, self.seed, k);
-                    let result = run_trial(k, &self.problem(k), duration, controller);
-                    bar.inc(1);
-                    result
-                })
-                .collect::<Vec<_>>()
-        });
-        bar.finish_and_clear();
-        Ok(results)
-    }
-
-    /// The data file: `{"version": 0, "date", "trialconf", "trials": [...]}`.
-    pub fn data_file(&self, results: &[TrialResult]) -> String {
-        let conf = serde_json::to_string(&self.conf).expect("a configuration serializes");
-        let trials: Vec<&str> = results.iter().map(|r| r.record.as_str()).collect();
-        format!(
-            "{{\"version\": 0, \"date\": \"{}\", \"trialconf\": {conf}, \"shard\": [{}, {}], \"seed\": {}, \"trials\": [\n{}\n]}}\n",
-            now_iso8601(),
-            self.shard.0,
-            self.shard.1,
+        let write_error = |e: std::io::Error| format!("cannot write the data file: {e}");
+        writeln!(
+            out,
+            "{{\"version\": 0, \"date\": {}, \"trialconf\": {}, \"controller\": {}, \"seed\": {}, \"shard\": [{}, {}], \"trials\": [",
+            json(&now_utc()),
+            json(&self.conf_as_given),
+            json(&controller.name()),
             self.seed,
-            trials.join(",\n")
+            self.shard.0,
+            self.shard.1
         )
+        .map_err(write_error)?;
+        let mut summaries = Vec::new();
+        let mut indices = shard_indices(self.conf.number_trials, self.shard);
+        loop {
+            let batch: Vec<u64> = indices.by_ref().take(TRIALS_PER_BATCH).collect();
+            if batch.is_empty() {
+                break;
+            }
+            let results: Vec<TrialResult> = pool.install(|| {
+                batch
+                    .par_iter()
+                    .map(|&k| {
+                        let duration = trial_duration(&self.conf, self.seed, k);
+                        let result = run_trial(k, &self.problem(k), duration, controller);
+                        done();
+                        result
+                    })
+                    .collect()
+            });
+            for r in results {
+                if !summaries.is_empty() {
+                    out.write_all(b",\n").map_err(write_error)?;
+                }
+                serde_json::to_writer(&mut *out, &r.entry).map_err(|e| e.to_string())?;
+                summaries.push(r.summary);
+            }
+        }
+        out.write_all(b"\n]}\n").map_err(write_error)?;
+        Ok(summaries)
     }
+}
+
+/// The JSON text of a value without floats (it always serializes).
+fn json<T: serde::Serialize + ?Sized>(value: &T) -> String {
+    serde_json::to_string(value).expect("strings and JSON values serialize")
 }
 
 /// The analysis table: one row per trial, then the total score.
@@ -119,10 +149,14 @@ pub fn summary_table(controller: &str, rows: &[TrialSummary]) -> String {
 }
 
 /// Joins shard data files (name, text) of one campaign: the same
-/// configuration and seed, trials sorted by index, none twice.
-pub fn merge(files: &[(String, String)]) -> Result<String, String> {
-    let mut conf: Option<Value> = None;
-    let mut seed: Option<Value> = None;
+/// configuration, controller and seed, trials sorted by index, none twice,
+/// and, unless `allow_partial`, every trial of the configuration present.
+///
+/// # Errors
+/// A file that is not a data file, files of different campaigns, a trial in
+/// two shards, or missing trials (named by index).
+pub fn merge(files: &[(String, String)], allow_partial: bool) -> Result<String, String> {
+    let mut campaign: Option<(Value, Value, Value)> = None;
     let mut trials: Vec<Value> = Vec::new();
     for (name, text) in files {
         let v: Value = serde_json::from_str(text)
@@ -130,21 +164,15 @@ pub fn merge(files: &[(String, String)]) -> Result<String, String> {
         if v.get("version").and_then(Value::as_u64) != Some(0) {
             return Err(format!("{name}: not a version-0 trial data file"));
         }
-        let this_conf = v
-            .get("trialconf")
-            .cloned()
-            .ok_or_else(|| format!("{name}: no trialconf"))?;
-        let this_seed = v.get("seed").cloned().unwrap_or(Value::Null);
-        match (&conf, &seed) {
-            (Some(c), Some(s)) if *c != this_conf || *s != this_seed => {
+        let key = |k: &str| v.get(k).cloned().unwrap_or(Value::Null);
+        let this = (key("trialconf"), key("controller"), key("seed"));
+        match &campaign {
+            Some(c) if *c != this => {
                 return Err(format!(
-                    "{name}: a different campaign (trial configuration or seed differs)"
+                    "{name}: a different campaign (trial configuration, controller or seed differs)"
                 ))
             }
-            (None, _) => {
-                conf = Some(this_conf);
-                seed = Some(this_seed);
-            }
+            None => campaign = Some(this),
             _ => {}
         }
         let list = v
@@ -153,20 +181,37 @@ pub fn merge(files: &[(String, String)]) -> Result<String, String> {
             .ok_or_else(|| format!("{name}: no trials array"))?;
         trials.extend(list.iter().cloned());
     }
+    let (conf, controller, seed) = campaign.ok_or("no shard to merge")?;
     let index = |t: &Value| t.get("index").and_then(Value::as_u64);
     if trials.iter().any(|t| index(t).is_none()) {
         return Err("a trial lacks its index".into());
     }
     trials.sort_by_key(|t| index(t));
-    if trials.windows(2).any(|w| index(&w[0]) == index(&w[1])) {
-        return Err("a trial appears in two shards".into());
+    if let Some(w) = trials.windows(2).find(|w| index(&w[0]) == index(&w[1])) {
+        return Err(format!(
+            "trial {} appears in two shards",
+            index(&w[0]).unwrap_or(0)
+        ));
+    }
+    let expected = conf
+        .get("number_trials")
+        .and_then(Value::as_u64)
+        .unwrap_or(1);
+    let present: std::collections::BTreeSet<u64> = trials.iter().filter_map(index).collect();
+    let missing: Vec<u64> = (0..expected).filter(|k| !present.contains(k)).collect();
+    if !missing.is_empty() && !allow_partial {
+        let shown: Vec<String> = missing.iter().take(20).map(u64::to_string).collect();
+        return Err(format!(
+            "{} of {expected} trials are missing (indices {}{}); merge every shard, or pass --allow-partial",
+            missing.len(),
+            shown.join(", "),
+            if missing.len() > 20 { ", ..." } else { "" }
+        ));
     }
     let body: Vec<String> = trials.iter().map(Value::to_string).collect();
     Ok(format!(
-        "{{\"version\": 0, \"date\": \"{}\", \"trialconf\": {}, \"seed\": {}, \"trials\": [\n{}\n]}}\n",
-        now_iso8601(),
-        conf.unwrap_or(Value::Null),
-        seed.unwrap_or(Value::Null),
+        "{{\"version\": 0, \"date\": {}, \"trialconf\": {conf}, \"controller\": {controller}, \"seed\": {seed}, \"trials\": [\n{}\n]}}\n",
+        Value::from(now_utc()),
         body.join(",\n")
     ))
 }

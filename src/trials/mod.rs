@@ -12,18 +12,29 @@ pub use reference::reference_lqr;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
-use serde_json::Value;
 
 use crate::product::Realizability;
+use crate::record::{Stamp, TrialRecord};
 use crate::sim::SimOptions;
-use crate::spec::{self, Problem};
+use crate::spec::Problem;
 use crate::synth::{synthesize, SynthOptions};
 use crate::verify::{verify_trajectory, Stepping};
 
-/// A trial configuration in the benchmark's JSON form. Bounds are inclusive.
+/// A trial configuration in the benchmark's JSON form (fmrbenchmark
+/// `trialconf/*.json`). Bounds are inclusive; `version` and
+/// `problem_domain` may be absent, and any other key is an error.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrialConf {
+    /// The format's version: 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub version: Option<u64>,
+    /// `integrator_chains`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub problem_domain: Option<String>,
+    /// Number of trials.
+    #[serde(default = "default_trials")]
+    pub number_trials: u64,
     /// Output dimension range.
     pub output_dim_bounds: [usize; 2],
     /// Number of integrators range.
@@ -40,67 +51,162 @@ pub struct TrialConf {
     /// U as half-widths per axis.
     #[serde(rename = "U")]
     pub u: Vec<f64>,
-    /// Trial duration range, seconds.
+    /// Trial duration range, whole seconds (dynamaestro draws an integer).
     #[serde(default = "default_duration")]
-    pub duration_bounds: [f64; 2],
-    /// Number of trials.
-    #[serde(default = "default_trials")]
-    pub number_trials: usize,
+    pub duration_bounds: [u64; 2],
 }
 
-fn default_duration() -> [f64; 2] {
-    [30.0, 60.0]
+fn default_duration() -> [u64; 2] {
+    [30, 60]
 }
 
-fn default_trials() -> usize {
+fn default_trials() -> u64 {
     1
 }
 
+/// Most trials one campaign may hold.
+pub const MAX_TRIALS: u64 = 1_000_000;
+
+/// A configuration value that is out of range: the key and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfError {
+    /// The offending key.
+    pub key: &'static str,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl std::fmt::Display for ConfError {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        write!(f, "{}: {}", self.key, self.message)
+    }
+}
+
 impl TrialConf {
-    /// Checks the bounds: ordered, positive where they must be, finite.
-    pub fn validate(&self) -> Result<(), String> {
-        let ordered = |name: &str, b: [usize; 2], min: usize| {
-            if b[0] > b[1] {
-                Err(format!(
-                    "{name}: the lower bound {} exceeds the upper bound {}",
-                    b[0], b[1]
-                ))
-            } else if b[0] < min {
-                Err(format!("{name}: must be at least {min}"))
-            } else {
-                Ok(())
+    /// The benchmark's `mc-small-out3-order3.json` with one trial.
+    pub fn mc_small() -> TrialConf {
+        TrialConf {
+            version: Some(0),
+            problem_domain: Some("integrator_chains".into()),
+            number_trials: 1,
+            output_dim_bounds: [1, 3],
+            number_integrators_bounds: [1, 3],
+            number_goals_bounds: [1, 10],
+            number_obstacles_bounds: [0, 4],
+            period_bounds: [0.01, 0.05],
+            y: vec![10.0],
+            u: vec![1.0],
+            duration_bounds: [30, 60],
+        }
+    }
+
+    /// Reads a configuration file's text; errors name `name:line:column`.
+    ///
+    /// # Errors
+    /// Invalid JSON, an unknown key, a wrong type, or a value out of range.
+    pub fn from_json(name: &str, text: &str) -> Result<TrialConf, String> {
+        let conf: TrialConf = serde_json::from_str(text).map_err(|e| {
+            format!(
+                "{name}:{}:{}: not a trial configuration: {e}",
+                e.line(),
+                e.column()
+            )
+        })?;
+        conf.validate().map_err(|e| {
+            let (line, column) = locate_key(text, e.key);
+            format!("{name}:{line}:{column}: {e}")
+        })?;
+        Ok(conf)
+    }
+
+    /// Checks the values: known version and domain, ordered bounds, positive
+    /// and finite where they must be, and sizes a trial can hold.
+    ///
+    /// # Errors
+    /// The first value out of range, with its key.
+    pub fn validate(&self) -> Result<(), ConfError> {
+        let fail = |key: &'static str, message: String| Err(ConfError { key, message });
+        if self.version.is_some_and(|v| v != 0) {
+            return fail(
+                "version",
+                format!(
+                    "version {} is not 0, the only version of the format",
+                    self.version.unwrap_or(0)
+                ),
+            );
+        }
+        if let Some(d) = self
+            .problem_domain
+            .as_deref()
+            .filter(|d| *d != "integrator_chains")
+        {
+            return fail(
+                "problem_domain",
+                format!("`{d}` is not `integrator_chains`"),
+            );
+        }
+        if !(1..=MAX_TRIALS).contains(&self.number_trials) {
+            return fail(
+                "number_trials",
+                format!("{} is not between 1 and {MAX_TRIALS}", self.number_trials),
+            );
+        }
+        let counts: [(&'static str, [usize; 2], usize, usize); 4] = [
+            ("output_dim_bounds", self.output_dim_bounds, 1, 64),
+            (
+                "number_integrators_bounds",
+                self.number_integrators_bounds,
+                1,
+                64,
+            ),
+            ("number_goals_bounds", self.number_goals_bounds, 1, 10_000),
+            (
+                "number_obstacles_bounds",
+                self.number_obstacles_bounds,
+                0,
+                10_000,
+            ),
+        ];
+        for (key, [lo, hi], min, max) in counts {
+            if lo > hi {
+                return fail(
+                    key,
+                    format!("the lower bound {lo} exceeds the upper bound {hi}"),
+                );
             }
-        };
-        ordered("output_dim_bounds", self.output_dim_bounds, 1)?;
-        ordered(
-            "number_integrators_bounds",
-            self.number_integrators_bounds,
-            1,
-        )?;
-        ordered("number_goals_bounds", self.number_goals_bounds, 1)?;
-        ordered("number_obstacles_bounds", self.number_obstacles_bounds, 0)?;
-        if self.output_dim_bounds[1] > 64 || self.number_integrators_bounds[1] > 64 {
-            return Err("output dimension and integrators are limited to 64".into());
-        }
-        if self.number_goals_bounds[1] > 10_000 || self.number_obstacles_bounds[1] > 10_000 {
-            return Err("goal and obstacle counts are limited to 10000".into());
-        }
-        for (name, b) in [
-            ("period_bounds", self.period_bounds),
-            ("duration_bounds", self.duration_bounds),
-        ] {
-            if !(b[0].is_finite() && b[1].is_finite() && 0.0 < b[0] && b[0] <= b[1]) {
-                return Err(format!("{name}: need 0 < lower <= upper, both finite"));
+            if lo < min || hi > max {
+                return fail(key, format!("bounds must lie in [{min}, {max}]"));
             }
         }
-        if self.duration_bounds[1] / self.period_bounds[0] > 1e7 {
-            return Err("duration / period exceeds 1e7 steps per trial".into());
+        let [p0, p1] = self.period_bounds;
+        if !(p0.is_finite() && p1.is_finite() && 1e-6 <= p0 && p0 <= p1 && p1 <= 1e3) {
+            return fail(
+                "period_bounds",
+                "need 1e-6 <= lower <= upper <= 1000 seconds".into(),
+            );
         }
-        for (name, v) in [("Y", &self.y), ("U", &self.u)] {
-            if v.is_empty() || v.iter().any(|x| !(x.is_finite() && *x > 0.0)) {
-                return Err(format!(
-                    "{name}: need one or more positive finite half-widths"
-                ));
+        let [d0, d1] = self.duration_bounds;
+        if !(1 <= d0 && d0 <= d1 && d1 <= 1_000_000) {
+            return fail(
+                "duration_bounds",
+                "need 1 <= lower <= upper <= 1000000 seconds".into(),
+            );
+        }
+        if d1 as f64 / p0 > 1e7 {
+            return fail(
+                "duration_bounds",
+                format!("a trial of {d1} s at a period of {p0} s exceeds 1e7 steps"),
+            );
+        }
+        for (key, v, lo) in [("Y", &self.y, 1e-9), ("U", &self.u, 1e-9)] {
+            if v.is_empty()
+                || v.len() > 64
+                || v.iter().any(|x| !(x.is_finite() && lo <= *x && *x <= 1e9))
+            {
+                return fail(
+                    key,
+                    format!("need 1 to 64 half-widths, each in [{lo:e}, 1e9]"),
+                );
             }
         }
         Ok(())
@@ -109,6 +215,14 @@ impl TrialConf {
     /// The half-width of Y (or U) on axis j: the last entry repeats.
     pub fn half_width(v: &[f64], j: usize) -> f64 {
         v[j.min(v.len() - 1)]
+    }
+}
+
+/// Line and column (1-based) of `"key"` in a JSON text, or 1:1.
+fn locate_key(text: &str, key: &str) -> (usize, usize) {
+    match text.find(&format!("\"{key}\"")) {
+        Some(offset) => crate::syntax::line_column(text, offset),
+        None => (1, 1),
     }
 }
 
@@ -157,7 +271,7 @@ pub struct TrialSummary {
     pub score: f64,
 }
 
-/// The benchmark's score of a trial: 0 when declared unrealizable (skipped),
+/// The benchmark's score of a trial: 0 when not declared realizable (skipped),
 /// -1 for a collision or a goal never reached, else `dims * order / decision_time`.
 pub fn score(
     realizable: bool,
@@ -175,141 +289,182 @@ pub fn score(
     }
 }
 
-/// One trial in the benchmark's data layout (plus its index, for merging shards).
-#[derive(Serialize, Deserialize)]
-pub struct TrialRecord {
+/// One trial of a data file: dynamaestro's record, plus its index in the
+/// campaign (a key the benchmark does not use) so that shards merge.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrialEntry {
     /// Trial index in the campaign.
-    pub index: usize,
-    /// Seconds the trial ran.
-    pub duration: f64,
-    /// Start time of the trial (seconds; trials run in simulated time from 0).
-    pub start_time: f64,
-    /// The instance, version-0 JSON.
-    pub problem_instance: Value,
-    /// Seconds from the instance to the first input.
-    pub decision_time: f64,
-    /// Declared realizable.
-    pub realizable: bool,
-    /// Rows `[sec, nsec, u_1..u_d, x_1..x_(d r)]`.
-    pub trajectory: Vec<Vec<f64>>,
+    pub index: u64,
+    /// The benchmark's fields.
+    #[serde(flatten)]
+    pub record: TrialRecord,
 }
 
-/// A trial's record in the benchmark's data layout, and its summary.
+/// A trial's record and its summary.
 pub struct TrialResult {
-    /// The record, serialized.
-    pub record: String,
+    /// The record.
+    pub entry: TrialEntry,
     /// The summary row.
     pub summary: TrialSummary,
 }
 
+/// What a controller did in a trial, before it is written down.
+struct Outcome {
+    start_time: Stamp,
+    /// `None`: the controller gave no answer within the trial.
+    declared: Option<(bool, Stamp)>,
+    states: Vec<Vec<f64>>,
+    inputs: Vec<Vec<f64>>,
+}
+
 /// Runs one trial of `problem` for `duration` seconds with `controller`.
+///
+/// chainsynth declares only what it proved: realizable (then it executes,
+/// holding the chain at rest until its plan is ready), unrealizable (no
+/// trajectory), or nothing when the decision did not finish within the trial.
 pub fn run_trial(
-    index: usize,
+    index: u64,
     problem: &Problem,
-    duration: f64,
+    duration: u64,
     controller: Controller,
 ) -> TrialResult {
     let dt = problem.period.unwrap_or(crate::synth::DEFAULT_PERIOD);
-    let (realizable, decision_time, states, inputs) = match controller {
-        Controller::Chainsynth => {
-            let options = SynthOptions {
-                sim: SimOptions {
-                    duration: Some(duration),
-                    ..SimOptions::default()
-                },
-                ..SynthOptions::default()
-            };
-            let run = synthesize(problem, &options);
-            let realizable =
-                matches!(run.verdict, Realizability::Realizable(_)) && run.trajectory.is_some();
-            let (states, inputs) = run
-                .trajectory
-                .map(|t| (t.states, t.inputs))
-                .unwrap_or_default();
-            (realizable, run.timings.decision_seconds(), states, inputs)
-        }
+    let outcome = match controller {
+        Controller::Chainsynth => chainsynth_outcome(problem, duration, dt),
         Controller::ReferenceLqr => {
+            let start_time = Stamp::now();
             let started = Instant::now();
             let controller = reference_lqr(problem, dt);
-            let decision_time = started.elapsed().as_secs_f64();
+            let decision = start_time.after(started.elapsed().as_secs_f64());
             let (states, inputs) = controller
-                .map(|c| c.simulate(problem, duration))
-                .unwrap_or_default();
-            (true, decision_time, states, inputs)
+                .map(|c| c.simulate(problem, duration as f64))
+                .unwrap_or_else(|| hold(problem, duration as f64, dt));
+            Outcome {
+                start_time,
+                declared: Some((true, decision)),
+                states,
+                inputs,
+            }
         }
     };
-    let check = (!states.is_empty())
-        .then(|| verify_trajectory(problem, &states, &inputs, dt, Stepping::Euler, &[]));
+    let declared_realizable = outcome.declared.is_some_and(|(r, _)| r);
+    let check = (declared_realizable && !outcome.states.is_empty()).then(|| {
+        verify_trajectory(
+            problem,
+            &outcome.states,
+            &outcome.inputs,
+            dt,
+            Stepping::Euler,
+            &[],
+        )
+    });
     let goals = problem
         .regions
         .iter()
         .filter(|g| problem.formula.atoms().contains(&g.name))
         .count();
     // Declared realizable, safe, and every goal visited at least once in the trial.
-    let satisfied = realizable
-        && check.as_ref().is_some_and(|c| {
-            c.violations.is_empty() && (goals == 0 || !c.all_visited_at.is_empty())
-        });
-    let cycle_time = check.and_then(|c| c.cycle_time);
-    let d = problem.dims;
-    let rows: Vec<Vec<f64>> = states
-        .iter()
-        .zip(&inputs)
-        .enumerate()
-        .map(|(k, (x, u))| {
-            let t = k as f64 * dt;
-            let mut row = vec![
-                t.floor(),
-                ((t - t.floor()) * 1e9).round().min(999_999_999.0),
-            ];
-            row.extend_from_slice(u);
-            row.extend_from_slice(x);
-            row
-        })
-        .collect();
-    let instance: Value = serde_json::from_str(&spec::to_json(problem)).unwrap_or(Value::Null);
-    let record = serde_json::to_string(&TrialRecord {
-        index,
+    let satisfied = check
+        .as_ref()
+        .is_some_and(|c| c.violations.is_empty() && (goals == 0 || !c.all_visited_at.is_empty()));
+    let record = TrialRecord {
         duration,
-        start_time: 0.0,
-        problem_instance: instance,
-        decision_time,
-        realizable,
-        trajectory: rows,
-    })
-    .expect("finite numbers serialize");
+        start_time: outcome.start_time,
+        problem_instance: crate::report::instance_value(problem),
+        decision_time: outcome.declared.map(|(_, at)| at),
+        realizable: outcome.declared.map(|(r, _)| r),
+        trajectory: declared_realizable.then(|| {
+            let decision = outcome.declared.map_or(outcome.start_time, |(_, at)| at);
+            crate::record::rows(&outcome.states, &outcome.inputs, dt, decision)
+        }),
+    };
+    let decision_time = record.decision_seconds().unwrap_or(f64::NAN);
     let summary = TrialSummary {
-        index,
-        realizable,
+        index: index as usize,
+        realizable: declared_realizable,
         satisfied,
-        dims: d,
+        dims: problem.dims,
         order: problem.order,
         goals: problem.regions.len(),
         obstacles: problem.obstacles.len(),
         decision_time,
-        cycle_time,
-        score: score(realizable, satisfied, d, problem.order, decision_time),
+        cycle_time: check.and_then(|c| c.cycle_time),
+        score: score(
+            declared_realizable,
+            satisfied,
+            problem.dims,
+            problem.order,
+            decision_time,
+        ),
     };
-    TrialResult { record, summary }
+    TrialResult {
+        entry: TrialEntry { index, record },
+        summary,
+    }
+}
+
+fn chainsynth_outcome(problem: &Problem, duration: u64, dt: f64) -> Outcome {
+    let mut options = SynthOptions {
+        sim: SimOptions {
+            duration: Some(duration as f64),
+            ..SimOptions::default()
+        },
+        ..SynthOptions::default()
+    };
+    // The trial ends after its duration: so does the decision.
+    options.decide.deadline = Some(Instant::now() + std::time::Duration::from_secs(duration));
+    let run = synthesize(problem, &options);
+    let declared = match run.verdict {
+        Realizability::Realizable(_) => Some((true, run.decision_time)),
+        Realizability::Unrealizable(_) => Some((false, run.decision_time)),
+        Realizability::Unknown(_) => None,
+    };
+    let (states, inputs) = match run.trajectory {
+        Some(t) => (t.states, t.inputs),
+        // Proven realizable but no run was made: execution began, and the
+        // chain stays held at rest for the rest of the trial.
+        None if declared.is_some_and(|(r, _)| r) => hold(
+            problem,
+            duration as f64 - run.timings.decision_seconds(),
+            dt,
+        ),
+        None => (Vec::new(), Vec::new()),
+    };
+    Outcome {
+        start_time: run.start_time,
+        declared,
+        states,
+        inputs,
+    }
+}
+
+/// The chain held at its initial state with input 0 for `seconds`.
+fn hold(problem: &Problem, seconds: f64, dt: f64) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let steps = (seconds.max(0.0) / dt).round() as usize + 1;
+    (
+        vec![problem.init.clone(); steps],
+        vec![vec![0.0; problem.dims]; steps],
+    )
 }
 
 /// Which trials of `count` belong to shard `i` of `n`: those with index ≡ i (mod n).
-pub fn shard_indices(count: usize, shard: (usize, usize)) -> Vec<usize> {
-    (0..count).filter(|k| k % shard.1 == shard.0).collect()
+pub fn shard_indices(count: u64, shard: (u64, u64)) -> impl Iterator<Item = u64> {
+    (shard.0..count).step_by(shard.1.max(1) as usize)
 }
 
-/// The trial duration of trial `index`: uniform in the bounds, from its seed.
-pub fn trial_duration(conf: &TrialConf, seed: u64, index: usize) -> f64 {
+/// The trial duration of trial `index`, whole seconds: uniform in the
+/// bounds, from its seed (dynamaestro draws an integer too).
+pub fn trial_duration(conf: &TrialConf, seed: u64, index: u64) -> u64 {
     let mut rng = Rng::new(
-        seed.wrapping_add(index as u64)
-            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ 0xD1B5_4A32_D192_ED03,
+        seed.wrapping_add(index).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03,
     );
-    rng.uniform(conf.duration_bounds[0], conf.duration_bounds[1])
+    let [lo, hi] = conf.duration_bounds;
+    lo + rng.next_u64() % (hi - lo + 1)
 }
 
-/// Today's date and time in UTC, ISO 8601, from the system clock.
-pub fn now_iso8601() -> String {
+/// The date and time in UTC as fmrbenchmark's trial runner writes it
+/// (`%Y-%m-%d %H:%M:%S`), from the system clock.
+pub fn now_utc() -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs()) as i64;
@@ -326,7 +481,7 @@ pub fn now_iso8601() -> String {
     let month = if mp < 10 { mp + 3 } else { mp - 9 };
     let year = yoe + era * 400 + i64::from(month <= 2);
     format!(
-        "{year:04}-{month:02}-{day:02}T{:02}:{:02}:{:02}Z",
+        "{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}",
         rem / 3600,
         rem % 3600 / 60,
         rem % 60
@@ -346,7 +501,7 @@ mod tests {
 
     #[test]
     fn shards_partition_the_trials() {
-        let mut all: Vec<usize> = (0..3).flat_map(|i| shard_indices(10, (i, 3))).collect();
+        let mut all: Vec<u64> = (0..3).flat_map(|i| shard_indices(10, (i, 3))).collect();
         all.sort_unstable();
         assert_eq!(all, (0..10).collect::<Vec<_>>());
     }

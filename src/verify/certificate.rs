@@ -2,10 +2,10 @@
 
 use super::grid::{self, World};
 use crate::abstraction::Cell;
-use crate::certificate::Certificate;
+use crate::certificate::{Certificate, CERTIFICATE_VERSION};
 use crate::geometry::{BoxRegion, Shape};
 use crate::ltl::{negation_normal_form, simplify, Formula, Lasso, Letter};
-use crate::product::{Refutation, WitnessKind};
+use crate::product::{Refutation, Verdict, WitnessKind};
 use crate::spec::Problem;
 
 /// The outcome of checking a certificate.
@@ -96,9 +96,15 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
             cert.formula, problem.formula
         ));
     }
+    if cert.version != CERTIFICATE_VERSION {
+        return Invalid(format!(
+            "the certificate's version is {}; this verifier knows version {CERTIFICATE_VERSION}",
+            cert.version
+        ));
+    }
     let start = problem.start();
-    match (cert.verdict.as_str(), &cert.witness, &cert.refutation) {
-        ("REALIZABLE", Some(w), None) => {
+    match (cert.verdict, &cert.witness, &cert.refutation) {
+        (Verdict::Realizable, Some(w), None) => {
             let Some((y, regions, obstacles)) = box_world(problem) else {
                 return Unchecked("the world has non-box regions".into());
             };
@@ -202,8 +208,8 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
                 Invalid("the lasso's word does not satisfy the formula".into())
             }
         }
-        ("UNREALIZABLE", None, Some(r)) => verify_refutation(problem, r),
-        ("UNKNOWN", None, None) => Unchecked("an unknown answer claims nothing".into()),
+        (Verdict::Unrealizable, None, Some(r)) => verify_refutation(problem, r),
+        (Verdict::Unknown, None, None) => Unchecked("an unknown answer claims nothing".into()),
         _ => Invalid("the certificate's verdict and evidence do not match".into()),
     }
 }

@@ -4,7 +4,9 @@
 
 mod certificate;
 mod grid;
+mod run;
 mod trajectory;
 
 pub use certificate::{verify_certificate, CertificateCheck};
+pub use run::{verify_run_report, RunCheck};
 pub use trajectory::{verify_trajectory, Stepping, TrajectoryCheck, Violation};

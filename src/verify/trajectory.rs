@@ -153,7 +153,8 @@ pub fn verify_trajectory(
                 flag(k, format!("the position is inside {}", o.name));
             }
         }
-        if !shape_contains(&problem.input, &inputs[k]) {
+        // The last sample's input is never applied (the data ends there).
+        if k + 1 < states.len() && !shape_contains(&problem.input, &inputs[k]) {
             flag(k, "the input leaves U".into());
         }
         if k + 1 < states.len() {
@@ -206,8 +207,11 @@ pub fn verify_trajectory(
         .copied()
         .filter(|&c| c < states.len())
         .collect();
-    let (formula_holds, periodic) = if complete.len() >= 2 {
-        let (begin, end) = (complete[complete.len() - 2], complete[complete.len() - 1]);
+    let last_two = match complete.as_slice() {
+        [.., begin, end] if begin < end => Some((*begin, *end)),
+        _ => None,
+    };
+    let (formula_holds, periodic) = if let Some((begin, end)) = last_two {
         let periodic = states[begin]
             .iter()
             .zip(&states[end])
