@@ -137,6 +137,7 @@ fn main() {
         median(times),
         max
     );
+    benchmark_decision_time(&root, &options, svg_dir.as_deref());
     // Growth along each scale-* set: median over seeds per parameter value.
     for (set, prefix, label) in [
         ("scale-dims", 'd', "output dimension"),
@@ -186,5 +187,72 @@ fn main() {
                 &points,
             );
         }
+    }
+}
+
+/// The benchmark's decision time (from having the instance to the proven
+/// answer, `DecisionStats::proven_seconds`), per instance the median of 51
+/// calls: median and p99 over the shared mc-small set and over 1000
+/// generated mc-small instances, and its growth with the instance's size.
+fn benchmark_decision_time(root: &Path, options: &DecideOptions, svg_dir: Option<&Path>) {
+    let proven_us = |p: &chainsynth::spec::Problem| {
+        let runs: Vec<f64> = (0..51)
+            .map(|_| black_box(decide(black_box(p), options)).1.proven_seconds * 1e6)
+            .collect();
+        median(runs)
+    };
+    let generated: Vec<(String, Problem)> = (0..1000)
+        .map(|k| {
+            let conf = chainsynth::trials::TrialConf::mc_small();
+            (
+                format!("gen-{k}"),
+                chainsynth::trials::generate(&conf, 1, k),
+            )
+        })
+        .collect();
+    println!(
+        "\nbenchmark decision time (instance to proven answer), microseconds\n{:<20} {:>6} {:>10} {:>10} {:>10}",
+        "set", "files", "median-us", "p99-us", "max-us"
+    );
+    let mut points = Vec::new();
+    for (name, problems) in [
+        ("mc-small", load(&root.join("mc-small"))),
+        ("mc-small generated", generated),
+        ("dense", load(&root.join("dense"))),
+    ] {
+        let mut times: Vec<f64> = Vec::new();
+        for (_, p) in &problems {
+            let t = proven_us(p);
+            if name == "mc-small generated" {
+                points.push(((p.regions.len() + p.obstacles.len()) as f64, t));
+            }
+            times.push(t);
+        }
+        times.sort_by(f64::total_cmp);
+        let p99 = times[(times.len() * 99 / 100).min(times.len() - 1)];
+        println!(
+            "{name:<20} {:>6} {:>10.2} {p99:>10.2} {:>10.2}",
+            times.len(),
+            times[times.len() / 2],
+            times[times.len() - 1]
+        );
+    }
+    if let Some(dir) = svg_dir {
+        std::fs::create_dir_all(dir).unwrap();
+        // Median per size, so the plot shows growth, not scatter.
+        let mut by_size: std::collections::BTreeMap<u64, Vec<f64>> = Default::default();
+        for (size, t) in points {
+            by_size.entry(size as u64).or_default().push(t);
+        }
+        let medians: Vec<(f64, f64)> = by_size
+            .into_iter()
+            .map(|(size, ts)| (size as f64, median(ts) / 1e3))
+            .collect();
+        svg(
+            &dir.join("decision-time-mc-small.svg"),
+            "benchmark decision time, generated mc-small (ms)",
+            "goals + obstacles",
+            &medians,
+        );
     }
 }

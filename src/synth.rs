@@ -33,8 +33,10 @@ pub struct SynthOptions {
 /// Wall-clock time of each stage, in milliseconds.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Timings {
-    /// Realizability decision.
+    /// Realizability decision, up to the proven answer.
     pub decide_ms: f64,
+    /// Building the witness lasso after the answer was proven.
+    pub witness_ms: f64,
     /// Waypoints and certificates.
     pub plan_ms: f64,
     /// Riccati solve.
@@ -132,8 +134,13 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     let start_time = Stamp::now();
     let started = Instant::now();
     let (verdict, stats) = decide(problem, &options.decide);
+    // The answer was proven at `stats.proven_seconds`; the witness built after
+    // it is part of planning the motion, done while the chain is held.
+    let whole_ms = ms(started);
+    let decide_ms = (stats.proven_seconds * 1e3).min(whole_ms);
     let mut timings = Timings {
-        decide_ms: ms(started),
+        decide_ms,
+        witness_ms: whole_ms - decide_ms,
         ..Timings::default()
     };
     let decision_time = start_time.after(timings.decide_ms / 1e3);
@@ -192,7 +199,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     // Execution began at the decision: the chain is held at rest (input 0
     // keeps a state at rest where it is) until the plan and gain are ready,
     // and the plan starts at the next period boundary.
-    let preparing = (timings.plan_ms + timings.control_ms) / 1e3;
+    let preparing = (timings.witness_ms + timings.plan_ms + timings.control_ms) / 1e3;
     run.hold_steps = if problem.starts_at_rest() {
         (preparing / dt).ceil() as usize
     } else {

@@ -179,11 +179,33 @@ pub enum Realizability {
     Unknown(String),
 }
 
+/// The decision procedure that answered.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Geometry of the start alone (start outside Y or in an obstacle), or no
+    /// procedure applied.
+    #[default]
+    Start,
+    /// Reach-or-recur formulas: connectivity on the decomposition of open cells.
+    Reach,
+    /// Any formula: the product of the automaton with the full cell complex.
+    Full,
+}
+
 /// Sizes seen while deciding.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct DecisionStats {
-    /// Which decomposition was used ("reach" or "full").
-    pub method: String,
+    /// Which decision procedure answered.
+    pub method: Method,
+    /// Seconds from the call to the moment the answer was proven. For a
+    /// realizable reach-or-recur answer that is when every goal is known to
+    /// be reachable from the start; building the witness lasso (the tour)
+    /// comes after it and is part of planning the motion.
+    pub proven_seconds: f64,
+    /// When the answer was proven, if before the procedure ended.
+    #[serde(skip)]
+    pub proven_at: Option<std::time::Instant>,
     /// States of the automaton (0 when none was needed).
     pub automaton_states: usize,
     /// Cells of the decomposition.
@@ -203,10 +225,16 @@ pub(crate) struct ReachTask {
 /// Recognises `G F p`, `F p`, `true` and `G ψ` where ψ holds wherever no
 /// obstacle does (obstacle avoidance), conjoined.
 pub(crate) fn reach_task(problem: &Problem) -> Option<ReachTask> {
-    let f = simplify(&negation_normal_form(&problem.formula));
-    let conjuncts = match f {
+    // The benchmark's formulas are recognised as written, without the cost of
+    // normalising them; other spellings are recognised after normalisation.
+    classify(&problem.formula, problem)
+        .or_else(|| classify(&simplify(&negation_normal_form(&problem.formula)), problem))
+}
+
+fn classify(f: &Formula, problem: &Problem) -> Option<ReachTask> {
+    let conjuncts: &[Formula] = match f {
         Formula::And(parts) => parts,
-        other => vec![other],
+        other => std::slice::from_ref(other),
     };
     let obstacle = |name: &str| problem.obstacles.iter().any(|o| o.name == name);
     let mut task = ReachTask {
@@ -216,20 +244,20 @@ pub(crate) fn reach_task(problem: &Problem) -> Option<ReachTask> {
     for c in conjuncts {
         match c {
             Formula::True => {}
-            Formula::Globally(inner) => match *inner {
-                Formula::Finally(atom) => match *atom {
-                    Formula::Atom(name) => task.recur.push(name),
+            Formula::Globally(inner) => match inner.as_ref() {
+                Formula::Finally(atom) => match atom.as_ref() {
+                    Formula::Atom(name) => task.recur.push(name.clone()),
                     _ => return None,
                 },
                 psi if psi.is_propositional() && psi.atoms().iter().all(|a| obstacle(a)) => {
-                    if !holds_off_obstacles(&psi) {
+                    if !holds_off_obstacles(psi) {
                         return None;
                     }
                 }
                 _ => return None,
             },
-            Formula::Finally(atom) => match *atom {
-                Formula::Atom(name) => task.reach.push(name),
+            Formula::Finally(atom) => match atom.as_ref() {
+                Formula::Atom(name) => task.reach.push(name.clone()),
                 _ => return None,
             },
             _ => return None,
@@ -264,6 +292,19 @@ fn holds_off_obstacles(f: &Formula) -> bool {
 /// Reach-or-recur formulas: the reach-mode decomposition and one search over
 /// it. Others: the full decomposition times the automaton.
 pub fn decide(problem: &Problem, options: &DecideOptions) -> (Realizability, DecisionStats) {
+    let called = std::time::Instant::now();
+    let (verdict, mut stats) = decide_untimed(problem, options);
+    let proven = match verdict {
+        Realizability::Realizable(_) => stats.proven_at,
+        _ => None,
+    }
+    .unwrap_or_else(std::time::Instant::now);
+    stats.proven_seconds = proven.duration_since(called).as_secs_f64();
+    (verdict, stats)
+}
+
+/// [`decide`] without the final timing.
+fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability, DecisionStats) {
     let mut stats = DecisionStats::default();
     let start = problem.start();
     // Proofs from the start position alone hold for any dynamics.
@@ -310,13 +351,20 @@ pub fn decide(problem: &Problem, options: &DecideOptions) -> (Realizability, Dec
     let full_dimensional = (0..workspace.dims()).all(|j| workspace.lo[j] < workspace.hi[j]);
     let result = match reach_task(problem) {
         Some(task) if full_dimensional => {
-            stats.method = "reach".into();
-            reach::decide(
-                workspace, &regions, &obstacles, start, &task, options, &mut stats,
-            )
+            stats.method = Method::Reach;
+            // Only a start at rest with 0 inside U lets a realizable answer
+            // stand, so only then may the proof be stamped early.
+            let may_stamp = problem.starts_at_rest() && zero_in_interior(&problem.input);
+            let world = reach::BoxWorld {
+                workspace,
+                regions: &regions,
+                obstacles: &obstacles,
+                start,
+            };
+            reach::decide(&world, &task, options, may_stamp, &mut stats)
         }
         _ => {
-            stats.method = "full".into();
+            stats.method = Method::Full;
             full::decide(
                 problem, workspace, &regions, &obstacles, options, &mut stats,
             )

@@ -19,15 +19,30 @@ fn intersect(a: &BoxRegion, b: &BoxRegion) -> Option<BoxRegion> {
     (!b.is_empty()).then_some(b)
 }
 
+/// A box world as the reach decision sees it.
+pub(super) struct BoxWorld<'a> {
+    pub workspace: &'a BoxRegion,
+    pub regions: &'a [(String, BoxRegion)],
+    pub obstacles: &'a [(String, BoxRegion)],
+    pub start: &'a [f64],
+}
+
+/// Decides a reach-or-recur task; `proof_may_be_stamped` says whether a
+/// realizable answer will stand (start at rest, 0 inside U), so that the
+/// moment of its proof may be recorded in `stats`.
 pub(super) fn decide(
-    workspace: &BoxRegion,
-    regions: &[(String, BoxRegion)],
-    obstacles: &[(String, BoxRegion)],
-    start: &[f64],
+    world: &BoxWorld,
     task: &ReachTask,
     options: &DecideOptions,
+    proof_may_be_stamped: bool,
     stats: &mut DecisionStats,
 ) -> Result<Realizability, AbstractionError> {
+    let BoxWorld {
+        workspace,
+        regions,
+        obstacles,
+        start,
+    } = *world;
     let wanted = |names: &[String]| -> Result<Vec<(String, BoxRegion)>, Refutation> {
         names
             .iter()
@@ -44,6 +59,16 @@ pub(super) fn decide(
         (Err(r), _) | (_, Err(r)) => return Ok(Realizability::Unrealizable(r)),
     };
     let obstacle_boxes: Vec<BoxRegion> = obstacles.iter().map(|(_, b)| b.clone()).collect();
+    // A goal seen from the start along a straight free segment is reachable
+    // (Y is convex); when every goal is, the answer is proven before the
+    // decomposition, which is then needed only for the witness.
+    let in_sight = |goal: &BoxRegion| {
+        intersect(goal, workspace)
+            .is_some_and(|g| segment_is_free(start, &g.center(), &obstacle_boxes))
+    };
+    if proof_may_be_stamped && recur.iter().chain(&reach).all(|(_, g)| in_sight(g)) {
+        stats.proven_at = Some(std::time::Instant::now());
+    }
     let complex = decompose(
         workspace,
         &[],
@@ -93,10 +118,49 @@ pub(super) fn decide(
             reach_goals.push((goal, station));
         }
     }
+    // Every goal has a free point reachable from the start: the answer is
+    // proven. What follows builds the witness lasso.
+    if proof_may_be_stamped && stats.proven_at.is_none() {
+        stats.proven_at = Some(std::time::Instant::now());
+    }
     let recur_stations = share_visits(&complex, &component, &recur_goals);
     let reach_stations = share_visits(&complex, &component, &reach_goals);
     let witness = lasso(&complex, start, start_cell, reach_stations, recur_stations);
     Ok(Realizability::Realizable(witness))
+}
+
+/// Whether the segment from `p` to `q` certainly avoids every closed box: for
+/// each box, the segment's parameter intervals on the axes, computed against
+/// the box grown by a relative 1e-9 (far beyond rounding), do not meet in
+/// [0, 1]. Conservative: a near miss counts as a hit.
+fn segment_is_free(p: &[f64], q: &[f64], boxes: &[BoxRegion]) -> bool {
+    boxes.iter().all(|b| {
+        let (mut enter, mut leave) = (0.0f64, 1.0f64);
+        for j in 0..p.len() {
+            let grow = 1e-9
+                * (1.0
+                    + b.lo[j]
+                        .abs()
+                        .max(b.hi[j].abs())
+                        .max(p[j].abs())
+                        .max(q[j].abs()));
+            let (lo, hi) = (b.lo[j] - grow, b.hi[j] + grow);
+            let step = q[j] - p[j];
+            if step == 0.0 {
+                if p[j] < lo || p[j] > hi {
+                    return true;
+                }
+                continue;
+            }
+            let (t0, t1) = ((lo - p[j]) / step, (hi - p[j]) / step);
+            enter = enter.max(t0.min(t1));
+            leave = leave.min(t0.max(t1));
+            if enter > leave {
+                return true;
+            }
+        }
+        false
+    })
 }
 
 /// The common part of two relatively open cells, if they meet.
@@ -399,5 +463,52 @@ fn lasso(
         prefix,
         cycle,
         visits,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn point_in(p: &[f64], b: &BoxRegion) -> bool {
+        (0..p.len()).all(|j| b.lo[j] <= p[j] && p[j] <= b.hi[j])
+    }
+
+    proptest! {
+        /// A segment called free never meets the box, even at its ends: checked
+        /// on 2001 points of the segment, on a lattice where touching is common.
+        #[test]
+        fn a_free_segment_meets_no_box(
+            p in proptest::collection::vec(-4i32..=4, 2),
+            q in proptest::collection::vec(-4i32..=4, 2),
+            lo in proptest::collection::vec(-4i32..=4, 2),
+            size in proptest::collection::vec(0i32..=3, 2),
+        ) {
+            let p: Vec<f64> = p.iter().map(|&v| f64::from(v) * 0.5).collect();
+            let q: Vec<f64> = q.iter().map(|&v| f64::from(v) * 0.5).collect();
+            let b = BoxRegion::new(
+                lo.iter().map(|&v| f64::from(v) * 0.5).collect(),
+                lo.iter().zip(&size).map(|(&v, &s)| f64::from(v + s) * 0.5).collect(),
+            );
+            if segment_is_free(&p, &q, std::slice::from_ref(&b)) {
+                for k in 0..=2000 {
+                    let t = f64::from(k) / 2000.0;
+                    let x: Vec<f64> = p.iter().zip(&q).map(|(a, c)| a + t * (c - a)).collect();
+                    prop_assert!(!point_in(&x, &b), "{x:?} in {b:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn segments_past_boxes_are_free_and_through_them_not() {
+        let b = BoxRegion::new(vec![1.0, -1.0], vec![2.0, 1.0]);
+        let boxes = std::slice::from_ref(&b);
+        assert!(segment_is_free(&[0.0, 0.0], &[0.0, 5.0], boxes));
+        assert!(segment_is_free(&[0.0, 1.5], &[3.0, 1.5], boxes));
+        assert!(!segment_is_free(&[0.0, 0.0], &[3.0, 0.0], boxes));
+        // Touching a corner counts as meeting.
+        assert!(!segment_is_free(&[0.0, 2.0], &[2.0, 0.0], boxes));
     }
 }
