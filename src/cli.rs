@@ -30,6 +30,9 @@ pub const EXIT_INTERNAL: i32 = 1;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Memory budget in MiB: a stage that would use more stops with UNKNOWN.
+    #[arg(long, global = true, value_name = "MIB", default_value_t = crate::limits::DEFAULT_MEMORY_BUDGET >> 20)]
+    max_memory: usize,
 }
 
 #[derive(clap::Args)]
@@ -258,6 +261,7 @@ pub fn main() -> i32 {
             };
         }
     };
+    crate::limits::set_memory_budget(cli.max_memory.saturating_mul(1 << 20));
     match run(cli.command) {
         Ok(code) => code,
         Err(Failure::BadInput(message)) => {

@@ -38,6 +38,7 @@ pub mod cli;
 pub mod control;
 pub mod geometry;
 pub mod io;
+pub mod limits;
 pub mod ltl;
 pub mod plan;
 pub mod product;

@@ -200,11 +200,21 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     // keeps a state at rest where it is) until the plan and gain are ready,
     // and the plan starts at the next period boundary.
     let preparing = (timings.witness_ms + timings.plan_ms + timings.control_ms) / 1e3;
-    run.hold_steps = if problem.starts_at_rest() {
-        (preparing / dt).ceil() as usize
+    let hold = if problem.starts_at_rest() {
+        (preparing / dt).ceil()
     } else {
-        0
+        0.0
     };
+    let sample_bytes = (problem.dims * (problem.order + 1) + 6) * std::mem::size_of::<f64>();
+    if !(hold < crate::sim::MAX_SAMPLES as f64 && crate::limits::fits(hold as usize, sample_bytes))
+    {
+        run.failure = Some(format!(
+            "holding the chain while planning would take {hold} samples at a period of {dt} s, beyond the limit of {}",
+            crate::sim::MAX_SAMPLES
+        ));
+        return run;
+    }
+    run.hold_steps = hold as usize;
     if !options.skip_simulation {
         let started = Instant::now();
         let mut sim = options.sim.clone();
@@ -212,7 +222,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
             let held = run.hold_steps as f64 * dt;
             sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
         }
-        let mut trajectory = simulate(
+        let simulated = simulate(
             &polyline,
             &problem.init,
             &problem.input,
@@ -221,6 +231,16 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
             &gain,
             &sim,
         );
+        let mut trajectory = match simulated {
+            Ok(t) => t,
+            Err(e) => {
+                run.failure = Some(e.to_string());
+                run.polyline = Some(polyline);
+                run.gain = Some(gain);
+                run.timings = timings;
+                return run;
+            }
+        };
         hold_at_start(&mut trajectory, &problem.init, run.hold_steps);
         timings.simulate_ms = ms(started);
         let started = Instant::now();

@@ -71,6 +71,18 @@ pub enum AbstractionError {
     /// The deadline passed.
     #[error("the time limit was reached while decomposing the workspace")]
     Timeout,
+    /// The memory budget was used up.
+    #[error("the memory budget of {} MiB (--max-memory) was used up while decomposing the workspace", .0 >> 20)]
+    OutOfMemory(usize),
+}
+
+impl From<crate::limits::Limit> for AbstractionError {
+    fn from(limit: crate::limits::Limit) -> Self {
+        match limit {
+            crate::limits::Limit::Time => AbstractionError::Timeout,
+            crate::limits::Limit::Memory(budget) => AbstractionError::OutOfMemory(budget),
+        }
+    }
 }
 
 /// One leaf of the decomposition.
@@ -110,6 +122,11 @@ pub struct CellComplex {
     obstacles: Vec<BoxRegion>,
     /// Portals of each cell, computed on first use (searches ask repeatedly).
     portal_cache: Vec<std::cell::OnceCell<Vec<Portal>>>,
+    /// The deadline passage computations poll.
+    deadline: Option<Instant>,
+    /// A limit reached while computing passages: every passage list computed
+    /// since may be incomplete, so no answer may rest on them.
+    limit: std::cell::Cell<Option<crate::limits::Limit>>,
 }
 
 /// Decomposes the closed box `workspace` into cells.
@@ -149,6 +166,8 @@ pub fn decompose(
         nodes: Vec::new(),
         obstacles: obstacles.to_vec(),
         portal_cache: Vec::new(),
+        deadline: options.deadline,
+        limit: std::cell::Cell::new(None),
     };
     // Each pending node carries the indices of boxes that still meet it:
     // 0 is Y, then obstacles, then regions.
@@ -162,8 +181,10 @@ pub fn decompose(
     let mut steps = 0usize;
     while let Some((node, candidates)) = pending.pop() {
         steps += 1;
-        if steps.is_multiple_of(128) && options.deadline.is_some_and(|t| Instant::now() > t) {
-            return Err(AbstractionError::Timeout);
+        if steps.is_multiple_of(128) {
+            if let Some(limit) = crate::limits::exceeded(options.deadline) {
+                return Err(limit.into());
+            }
         }
         let cell = complex.nodes[node].0.clone();
         let meeting: Vec<usize> = candidates
@@ -336,11 +357,23 @@ impl CellComplex {
         self.portal_cache[id].get_or_init(|| self.compute_portals(id))
     }
 
+    /// The limit reached while computing passages, if any: then passage lists
+    /// may be incomplete and no answer may be drawn from them.
+    pub fn limit_reached(&self) -> Option<crate::limits::Limit> {
+        self.limit.get()
+    }
+
     fn compute_portals(&self, id: usize) -> Vec<Portal> {
         let a = &self.cells[id].cell;
         let d = a.dims();
         let mut out = Vec::new();
-        for other in self.cells_meeting_closed(a) {
+        for (k, other) in self.cells_meeting_closed(a).into_iter().enumerate() {
+            if self.limit.get().is_some() {
+                return out;
+            }
+            if k.is_multiple_of(16) {
+                self.limit.set(crate::limits::exceeded(self.deadline));
+            }
             if other == id || !self.cells[other].free {
                 continue;
             }

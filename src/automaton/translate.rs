@@ -133,16 +133,75 @@ fn is_subset(small: &[Id], large: &[Id]) -> bool {
 }
 
 /// Drops duplicate and subsumed terms.
-fn prune(mut terms: Vec<Term>) -> Vec<Term> {
+/// The limits of one translation, polled inside the expansion (one state's
+/// expansion alone can be exponential); the first limit reached is kept and
+/// every later product returns nothing, so the translation unwinds quickly.
+struct Budget {
+    deadline: Option<std::time::Instant>,
+    reached: std::cell::Cell<Option<crate::limits::Limit>>,
+    /// The limit was an expansion step beyond [`MAX_TERMS`].
+    too_large: std::cell::Cell<bool>,
+    polls: std::cell::Cell<u32>,
+}
+
+impl Budget {
+    fn new(deadline: Option<std::time::Instant>) -> Rc<Budget> {
+        Rc::new(Budget {
+            deadline,
+            reached: std::cell::Cell::new(None),
+            too_large: std::cell::Cell::new(false),
+            polls: std::cell::Cell::new(0),
+        })
+    }
+
+    /// Whether work may go on; polls the clock and memory every 64 calls.
+    fn go_on(&self) -> bool {
+        if self.reached.get().is_some() {
+            return false;
+        }
+        let polls = self.polls.get().wrapping_add(1);
+        self.polls.set(polls);
+        if polls.is_multiple_of(64) {
+            self.reached.set(crate::limits::exceeded(self.deadline));
+        }
+        self.reached.get().is_none()
+    }
+
+    /// Whether `count` terms may be built; records why not.
+    fn room_for(&self, count: usize) -> bool {
+        if count > MAX_TERMS {
+            self.too_large.set(true);
+            self.reached.set(Some(crate::limits::Limit::Time));
+            return false;
+        }
+        if !crate::limits::fits(count, std::mem::size_of::<Term>()) {
+            self.reached.set(Some(crate::limits::Limit::Memory(
+                crate::limits::memory_budget(),
+            )));
+            return false;
+        }
+        true
+    }
+}
+
+/// Most terms one expansion step may build: beyond, sorting and pruning them
+/// alone takes seconds, and the automaton would be far too large anyway.
+pub const MAX_TERMS: usize = 1_000_000;
+
+fn prune(mut terms: Vec<Term>, budget: &Budget) -> Vec<Term> {
     terms.sort();
     terms.dedup();
     // Subsumption is quadratic; past this size it is skipped (it only saves states).
     if terms.len() > 4000 {
         return terms;
     }
-    let keep: Vec<bool> = (0..terms.len())
-        .map(|i| !(0..terms.len()).any(|j| j != i && terms[j].subsumes(&terms[i])))
-        .collect();
+    let mut keep = Vec::with_capacity(terms.len());
+    for i in 0..terms.len() {
+        if !budget.go_on() {
+            return Vec::new();
+        }
+        keep.push(!(0..terms.len()).any(|j| j != i && terms[j].subsumes(&terms[i])));
+    }
     terms
         .into_iter()
         .zip(keep)
@@ -150,16 +209,22 @@ fn prune(mut terms: Vec<Term>) -> Vec<Term> {
         .collect()
 }
 
-fn product(a: &[Term], b: &[Term]) -> Vec<Term> {
+fn product(a: &[Term], b: &[Term], budget: &Budget) -> Vec<Term> {
+    if !budget.go_on() || !budget.room_for(a.len().saturating_mul(b.len())) {
+        return Vec::new();
+    }
     let mut out = Vec::with_capacity(a.len() * b.len());
     for x in a {
+        if !budget.go_on() {
+            return Vec::new();
+        }
         for y in b {
             if let Some(t) = x.and(y) {
                 out.push(t);
             }
         }
     }
-    prune(out)
+    prune(out, budget)
 }
 
 struct Translator {
@@ -167,6 +232,7 @@ struct Translator {
     index: HashMap<Node, Id>,
     expansions: HashMap<Id, Rc<Vec<Term>>>,
     normalized: HashMap<Vec<Id>, Option<Vec<Id>>>,
+    budget: Rc<Budget>,
 }
 
 impl Translator {
@@ -176,6 +242,7 @@ impl Translator {
             index: HashMap::new(),
             expansions: HashMap::new(),
             normalized: HashMap::new(),
+            budget: Budget::new(None),
         };
         t.intern(Node::True);
         t.intern(Node::False);
@@ -333,7 +400,7 @@ impl Translator {
                 Some(t)
             })
             .collect();
-        prune(out)
+        prune(out, &self.budget)
     }
 
     /// The expansion of one formula into terms.
@@ -342,6 +409,7 @@ impl Translator {
             return e.clone();
         }
         use Node::*;
+        let budget = self.budget.clone();
         let terms = match self.nodes[id as usize].clone() {
             True => vec![Term::top()],
             False => vec![],
@@ -351,18 +419,22 @@ impl Translator {
             }],
             And(parts) => parts.iter().fold(vec![Term::top()], |acc, &p| {
                 let e = self.expand(p);
-                product(&acc, &e)
+                product(&acc, &e, &budget)
             }),
             Or(parts) => {
                 let mut all = Vec::new();
                 for p in parts {
                     all.extend(self.expand(p).iter().cloned());
                 }
-                prune(all)
+                prune(all, &budget)
             }
             Until(a, b) => {
                 let mut all = self.expand(b).to_vec();
-                all.extend(product(&self.expand(a), &[Term::postpone(id, true)]));
+                all.extend(product(
+                    &self.expand(a),
+                    &[Term::postpone(id, true)],
+                    &budget,
+                ));
                 all
             }
             Finally(b) => {
@@ -372,17 +444,21 @@ impl Translator {
             }
             WeakUntil(a, b) => {
                 let mut all = self.expand(b).to_vec();
-                all.extend(product(&self.expand(a), &[Term::postpone(id, false)]));
+                all.extend(product(
+                    &self.expand(a),
+                    &[Term::postpone(id, false)],
+                    &budget,
+                ));
                 all
             }
             Release(a, b) | StrongRelease(a, b) => {
                 let strong = matches!(self.nodes[id as usize], StrongRelease(..));
                 let (ea, eb) = (self.expand(a), self.expand(b));
-                let mut all = product(&ea, &eb);
-                all.extend(product(&eb, &[Term::postpone(id, strong)]));
+                let mut all = product(&ea, &eb, &budget);
+                all.extend(product(&eb, &[Term::postpone(id, strong)], &budget));
                 all
             }
-            Globally(b) => product(&self.expand(b), &[Term::postpone(id, false)]),
+            Globally(b) => product(&self.expand(b), &[Term::postpone(id, false)], &budget),
         };
         let terms = Rc::new(self.normalize_terms(terms));
         self.expansions.insert(id, terms.clone());
@@ -418,7 +494,7 @@ impl Translator {
 
         let mut base = vec![Term::top()];
         for &k in &plain {
-            base = product(&base, &expansions[k]);
+            base = product(&base, &expansions[k], &self.budget);
         }
         let fair_promises = fair
             .iter()
@@ -503,6 +579,23 @@ pub enum TranslateError {
     /// More states than allowed.
     #[error("the automaton of the formula needs more than {0} states")]
     TooManyStates(usize),
+    /// The memory budget was used up.
+    #[error("the memory budget of {} MiB (--max-memory) was used up while translating the formula", .0 >> 20)]
+    OutOfMemory(usize),
+    /// One state's expansion needs more terms than allowed.
+    #[error(
+        "the formula is too large to translate: one state's expansion needs more than {0} terms"
+    )]
+    ExpansionTooLarge(usize),
+}
+
+impl From<crate::limits::Limit> for TranslateError {
+    fn from(limit: crate::limits::Limit) -> Self {
+        match limit {
+            crate::limits::Limit::Time => TranslateError::Timeout,
+            crate::limits::Limit::Memory(budget) => TranslateError::OutOfMemory(budget),
+        }
+    }
 }
 
 /// [`translate`] under limits: stops with an error instead of running on.
@@ -512,6 +605,7 @@ pub fn translate_limited(
 ) -> Result<Automaton, TranslateError> {
     let propositions: Vec<String> = formula.atoms().into_iter().collect();
     let mut t = Translator::new();
+    t.budget = Budget::new(limits.deadline);
     let root = {
         let nnf = simplify(&negation_normal_form(formula));
         t.build(&nnf, &propositions)
@@ -530,15 +624,20 @@ pub fn translate_limited(
                 limits.max_states.unwrap_or_default(),
             ));
         }
-        if limits
-            .deadline
-            .is_some_and(|t| std::time::Instant::now() > t)
-        {
-            return Err(TranslateError::Timeout);
+        if let Some(limit) = crate::limits::exceeded(limits.deadline) {
+            return Err(limit.into());
         }
         let state = states[k].clone();
         let mut out = Vec::new();
-        for term in t.expand_state(&state) {
+        let terms = t.expand_state(&state);
+        if let Some(limit) = t.budget.reached.get() {
+            return Err(if t.budget.too_large.get() {
+                TranslateError::ExpansionTooLarge(MAX_TERMS)
+            } else {
+                limit.into()
+            });
+        }
+        for term in terms {
             let target = *ids.entry(term.next.clone()).or_insert_with(|| {
                 states.push(term.next.clone());
                 states.len() - 1

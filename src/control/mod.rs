@@ -183,18 +183,36 @@ impl Profile {
     /// The fastest profile of the best shape for this order that moves
     /// `length` with scalar input at most `bound`, on the period `dt`.
     pub fn new(length: f64, bound: f64, order: usize, dt: f64) -> Profile {
+        Profile::within(length, bound, order, dt, usize::MAX).expect("no step limit")
+    }
+
+    /// [`Profile::new`], or `None` when it would take more than `max_steps`
+    /// steps (a tiny input bound or period makes it astronomically long):
+    /// the length is checked before anything is allocated.
+    pub fn within(
+        length: f64,
+        bound: f64,
+        order: usize,
+        dt: f64,
+        max_steps: usize,
+    ) -> Option<Profile> {
         let (ratios, peak) = best_ratios(order);
         let product: f64 = ratios.iter().map(|&x| x as f64).product();
         // amplitude * peak <= bound and amplitude * dt^r * product * m^r = length.
         let m = (length * peak / (bound * product)).powf(1.0 / order as f64) / dt;
+        let ratio_sum: f64 = ratios.iter().map(|&x| x as f64).sum();
+        let steps = m.ceil().max(1.0) * ratio_sum;
+        if !(steps.is_finite() && steps <= max_steps as f64) {
+            return None;
+        }
         let m = (m.ceil() as usize).max(1);
         let lags: Vec<usize> = ratios.iter().map(|&x| x * m).collect();
         let steps_product: f64 = lags.iter().map(|&x| x as f64).product();
-        Profile {
+        Some(Profile {
             amplitude: length / (dt.powi(order as i32) * steps_product),
             pattern: pattern(&lags),
             lags,
-        }
+        })
     }
 
     /// Number of steps until the chain is at rest again.

@@ -2,7 +2,6 @@
 //! emptiness check (iterative Tarjan) and lasso extraction.
 
 use std::collections::HashMap;
-use std::time::Instant;
 
 use super::{DecideOptions, DecisionStats, Realizability, Refutation, Witness, WitnessKind};
 use crate::abstraction::{decompose, AbstractionError, CellComplex, DecomposeOptions, Mode};
@@ -119,8 +118,10 @@ fn explore(
     let mut neighbours: HashMap<usize, Vec<usize>> = HashMap::new();
     let mut k = 0;
     while k < product.states.len() {
-        if k.is_multiple_of(256) && options.deadline.is_some_and(|t| Instant::now() > t) {
-            return Err(AbstractionError::Timeout);
+        if k.is_multiple_of(256) {
+            if let Some(limit) = crate::limits::exceeded(options.deadline) {
+                return Err(limit.into());
+            }
         }
         let (cell, q) = product.states[k];
         let label = &complex.cells[cell].label;

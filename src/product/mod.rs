@@ -384,7 +384,7 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
         }
         if !zero_in_interior(&problem.input) {
             return (
-                Realizability::Unknown("a path exists, but 0 is not inside the input set, so the system cannot be held still to follow it".into()),
+                Realizability::Unknown("a path exists, but 0 is not in the interior of the input set U, so the chain cannot be held still and steered along it".into()),
                 stats,
             );
         }
@@ -448,10 +448,11 @@ pub fn english_list(names: &[String]) -> String {
 pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
     match verdict {
         Realizability::Realizable(w) => {
+            let atoms = problem.formula.atoms();
             let visited: Vec<String> = problem
                 .regions
                 .iter()
-                .filter(|r| problem.formula.atoms().contains(&r.name))
+                .filter(|r| atoms.contains(&r.name))
                 .map(|r| r.name.clone())
                 .collect();
             if visited.is_empty() {

@@ -92,6 +92,9 @@ pub(super) fn decide(
         ));
     };
     let component = component_of(&complex, &start_cells);
+    if let Some(limit) = complex.limit_reached() {
+        return Err(limit.into());
+    }
 
     // Goals are checked in declaration order, so the reason names the first failure.
     let mut goals: Vec<(String, BoxRegion, bool)> = recur
@@ -125,8 +128,23 @@ pub(super) fn decide(
     }
     let recur_stations = share_visits(&complex, &component, &recur_goals);
     let reach_stations = share_visits(&complex, &component, &reach_goals);
-    let witness = lasso(&complex, start, start_cell, reach_stations, recur_stations);
-    Ok(Realizability::Realizable(witness))
+    // Every visit lies in the start's component, so every leg exists, unless
+    // a limit cut the passages short.
+    let witness = lasso(
+        &complex,
+        start,
+        start_cell,
+        reach_stations,
+        recur_stations,
+        options.deadline,
+    );
+    match (witness, complex.limit_reached()) {
+        (_, Some(limit)) => Err(limit.into()),
+        (Some(w), None) => Ok(Realizability::Realizable(w)),
+        (None, None) => Ok(Realizability::Unknown(
+            "internal: a visit could not be joined to the start's cell".into(),
+        )),
+    }
 }
 
 /// Whether the segment from `p` to `q` certainly avoids every closed box: for
@@ -262,6 +280,9 @@ fn component_of(complex: &CellComplex, start_cells: &[usize]) -> Vec<bool> {
         seen[c] = true;
     }
     while let Some(c) = queue.pop_front() {
+        if complex.limit_reached().is_some() {
+            break;
+        }
         for p in complex.portals(c) {
             if !seen[p.to] {
                 seen[p.to] = true;
@@ -395,7 +416,8 @@ fn lasso(
     start_cell: usize,
     reach: Vec<Station>,
     recur: Vec<Station>,
-) -> Witness {
+    deadline: Option<std::time::Instant>,
+) -> Option<Witness> {
     let reach_points: Vec<Vec<f64>> = reach.iter().map(|s| s.point.clone()).collect();
     let reach_order = nearest_neighbour(start, &reach_points);
     let last_reach = reach_order
@@ -403,7 +425,7 @@ fn lasso(
         .map_or(start.to_vec(), |&k| reach_points[k].clone());
     let recur_points: Vec<Vec<f64>> = recur.iter().map(|s| s.point.clone()).collect();
     let mut tour = nearest_neighbour(&last_reach, &recur_points);
-    two_opt(&recur_points, &mut tour);
+    two_opt(&recur_points, &mut tour, deadline);
     // Every goal is first seen once the tour has run all but its closing
     // leg: start it (in either direction) where the way from the prefix's
     // end plus the tour without that leg is shortest.
@@ -441,7 +463,7 @@ fn lasso(
         stations.push(&recur[k]);
     }
     for s in stations {
-        prefix.extend(leg(complex, here, s).expect("visits lie in the start's component"));
+        prefix.extend(leg(complex, here, s)?);
         visits.push(prefix.len() - 1);
         here = s.cell;
     }
@@ -453,17 +475,17 @@ fn lasso(
     } else {
         for k in 0..tour.len() {
             let to = &recur[tour[(k + 1) % tour.len()]];
-            cycle.extend(leg(complex, here, to).expect("visits lie in the start's component"));
+            cycle.extend(leg(complex, here, to)?);
             visits.push(prefix.len() + cycle.len() - 1);
             here = to.cell;
         }
     }
-    Witness {
+    Some(Witness {
         kind: WitnessKind::Visits,
         prefix,
         cycle,
         visits,
-    }
+    })
 }
 
 #[cfg(test)]

@@ -119,17 +119,28 @@ pub(super) fn nearest_neighbour(origin: &[f64], points: &[Vec<f64>]) -> Vec<usiz
 }
 
 /// Improves a closed tour by 2-opt moves until none shortens it.
-pub(super) fn two_opt(points: &[Vec<f64>], tour: &mut [usize]) {
+pub(super) fn two_opt(
+    points: &[Vec<f64>],
+    tour: &mut [usize],
+    deadline: Option<std::time::Instant>,
+) {
     let n = tour.len();
     if n < 4 {
         return;
     }
+    // An improvement only: it stops at the deadline or after this many
+    // comparisons, and the tour stays a tour.
+    let mut budget: usize = 200_000_000;
     let mut improved = true;
     let mut rounds = 0;
     while improved && rounds < 100 {
         improved = false;
         rounds += 1;
         for i in 0..n - 1 {
+            budget = budget.saturating_sub(n);
+            if budget == 0 || deadline.is_some_and(|t| std::time::Instant::now() > t) {
+                return;
+            }
             for j in i + 2..n {
                 let (a, b, c, e) = (i, i + 1, j, (j + 1) % n);
                 if e == a {

@@ -55,6 +55,37 @@ pub struct Trajectory {
     pub cycle_starts: Vec<usize>,
 }
 
+/// Most samples one run may hold; memory is checked too, before allocating.
+pub const MAX_SAMPLES: usize = 100_000_000;
+
+/// Why a run was not simulated.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SimError {
+    /// A size derived from the input is beyond the limits.
+    #[error("the run would need {needed} samples ({what}), beyond the limit of {limit} (or the memory budget)")]
+    TooManySamples {
+        /// What needs them.
+        what: &'static str,
+        /// How many (saturating).
+        needed: f64,
+        /// The limit.
+        limit: usize,
+    },
+}
+
+fn too_many(what: &'static str, needed: f64) -> SimError {
+    SimError::TooManySamples {
+        what,
+        needed,
+        limit: MAX_SAMPLES,
+    }
+}
+
+/// Bytes one sample of a chain of dimension d and order r holds.
+fn sample_bytes(d: usize, order: usize) -> usize {
+    (d * order + d) * std::mem::size_of::<f64>() + 2 * std::mem::size_of::<Vec<f64>>()
+}
+
 /// The reference for one polyline: per step, the position offset, its
 /// derivatives and the feed-forward input, all as d-by-r data.
 struct Reference {
@@ -71,7 +102,7 @@ fn segments_reference(
     dt: f64,
     share: f64,
     model: Model,
-) -> Reference {
+) -> Result<Reference, SimError> {
     let d = points[0].len();
     let (A, B) = discretize(order, dt, model);
     let mut states = Vec::new();
@@ -84,7 +115,10 @@ fn segments_reference(
             continue;
         }
         let e: Vec<f64> = delta.iter().map(|v| v / length).collect();
-        let profile = Profile::new(length, input_bound(u, &e, share), order, dt);
+        let left = MAX_SAMPLES - states.len();
+        let profile = Profile::within(length, input_bound(u, &e, share), order, dt, left)
+            .filter(|p| crate::limits::fits(p.steps(), sample_bytes(d, order)))
+            .ok_or_else(|| too_many("a segment at this input bound and period", f64::INFINITY))?;
         let mut s = DVector::<f64>::zeros(order);
         for k in 0..profile.steps() {
             let mut x = vec![0.0; d * order];
@@ -100,7 +134,7 @@ fn segments_reference(
             s = &A * s + &B * v;
         }
     }
-    Reference { states, inputs }
+    Ok(Reference { states, inputs })
 }
 
 /// Saturates an input to U (exactly, for a box).
@@ -148,7 +182,7 @@ pub fn simulate(
     dt: f64,
     gain: &Gain,
     options: &SimOptions,
-) -> Trajectory {
+) -> Result<Trajectory, SimError> {
     let d = polyline.prefix[0].point.len();
     let prefix_points: Vec<&[f64]> = polyline.prefix.iter().map(|w| w.point.as_slice()).collect();
     let mut cycle_points: Vec<&[f64]> =
@@ -161,7 +195,7 @@ pub fn simulate(
         dt,
         options.input_share,
         options.model,
-    );
+    )?;
     let cycle = segments_reference(
         &cycle_points,
         u,
@@ -169,11 +203,22 @@ pub fn simulate(
         dt,
         options.input_share,
         options.model,
-    );
+    )?;
     let total_steps = match options.duration {
-        Some(seconds) => (seconds / dt).round() as usize,
-        None => prefix.states.len() + options.cycles * cycle.states.len().max(1) + 1,
+        Some(seconds) => (seconds / dt).round(),
+        None => {
+            prefix.states.len() as f64
+                + options.cycles as f64 * cycle.states.len().max(1) as f64
+                + 1.0
+        }
     };
+    let fits = total_steps.is_finite()
+        && total_steps < MAX_SAMPLES as f64
+        && crate::limits::fits(total_steps as usize + 1, sample_bytes(d, order));
+    if !fits {
+        return Err(too_many("the requested duration or cycles", total_steps));
+    }
+    let total_steps = total_steps as usize;
     let (A, B) = discretize(order, dt, options.model);
     let K = DMatrix::from_row_slice(1, order, &gain.k);
     let rest: Vec<f64> = {
@@ -259,10 +304,10 @@ pub fn simulate(
             .step_by(cycle.states.len())
             .collect()
     };
-    Trajectory {
+    Ok(Trajectory {
         dt,
         states,
         inputs,
         cycle_starts,
-    }
+    })
 }
