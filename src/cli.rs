@@ -190,6 +190,10 @@ struct TrialsArgs {
     /// Write campaign plots into this folder.
     #[arg(long, value_name = "DIR")]
     svg: Option<PathBuf>,
+    /// Seconds each trial's decision may take (at most the trial's duration);
+    /// a trial undecided by then declares nothing.
+    #[arg(long, value_name = "SECONDS")]
+    timeout: Option<f64>,
 }
 
 #[derive(clap::Args)]
@@ -446,6 +450,14 @@ fn trials(args: &TrialsArgs) -> Result<i32, Failure> {
         problems,
         shard,
         jobs: args.jobs.max(1),
+        timeout: match args.timeout {
+            Some(t) if !(t.is_finite() && t >= 0.0) => {
+                return Err(Failure::BadInput(format!(
+                    "error: --timeout must be a non-negative number of seconds, not {t}"
+                )))
+            }
+            t => t,
+        },
     };
     let mut totals = Vec::new();
     for (k, c) in controllers.iter().enumerate() {

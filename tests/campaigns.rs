@@ -207,9 +207,9 @@ fn scores_follow_the_arithmetic_on_hand_checked_instances() {
     // the reference controller declares it realizable and collides (-1).
     let trapped = parse("system { dims 2 order 2 input box [-1, 1]^2 period 0.05 } workspace box [-10, 10]^2
         region goal_0 = box [5, 6]^2 obstacle obstacle_0 = box [-1, 1]^2 init [0, 0] spec G !obstacle_0 & G F goal_0");
-    let ours = run_trial(0, &trapped, 30, Controller::Chainsynth);
+    let ours = run_trial(0, &trapped, 30, Controller::Chainsynth, None);
     assert_eq!((ours.summary.realizable, ours.summary.score), (false, 0.0));
-    let theirs = run_trial(0, &trapped, 30, Controller::ReferenceLqr);
+    let theirs = run_trial(0, &trapped, 30, Controller::ReferenceLqr, None);
     assert_eq!(
         (
             theirs.summary.realizable,
@@ -224,7 +224,7 @@ fn scores_follow_the_arithmetic_on_hand_checked_instances() {
         region goal_0 = box [1, 2]^2 init [0, 0] spec G F goal_0",
     );
     for c in [Controller::Chainsynth, Controller::ReferenceLqr] {
-        let r = run_trial(0, &open, 30, c);
+        let r = run_trial(0, &open, 30, c, None);
         assert!(r.summary.satisfied, "{c:?}");
         let expected = 4.0 / r.summary.decision_time;
         assert!(
@@ -239,13 +239,13 @@ fn scores_follow_the_arithmetic_on_hand_checked_instances() {
         region goal_0 = box [5, 6] obstacle wall = box [2, 3] init [0] spec G F goal_0",
     );
     assert_eq!(
-        run_trial(0, &walled, 30, Controller::Chainsynth)
+        run_trial(0, &walled, 30, Controller::Chainsynth, None)
             .summary
             .score,
         0.0
     );
     assert_eq!(
-        run_trial(0, &walled, 30, Controller::ReferenceLqr)
+        run_trial(0, &walled, 30, Controller::ReferenceLqr, None)
             .summary
             .score,
         -1.0

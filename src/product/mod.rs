@@ -263,9 +263,10 @@ fn classify(f: &Formula, problem: &Problem) -> Option<ReachTask> {
             _ => return None,
         }
     }
+    let positions: std::collections::HashMap<&str, usize> =
+        problem.names().enumerate().map(|(k, n)| (n, k)).collect();
     let order = |names: &mut Vec<String>| {
-        let position = |n: &String| problem.names().position(|m| m == n);
-        names.sort_by_key(position);
+        names.sort_by_key(|n| positions.get(n.as_str()).copied());
         names.dedup();
     };
     order(&mut task.recur);

@@ -43,10 +43,16 @@ pub(super) fn decide(
         obstacles,
         start,
     } = *world;
+    // Positions by name: linear scans per goal are quadratic with 10^4 goals.
+    let positions: std::collections::HashMap<&str, usize> = regions
+        .iter()
+        .enumerate()
+        .map(|(k, (n, _))| (n.as_str(), k))
+        .collect();
     let wanted = |names: &[String]| -> Result<Vec<(String, BoxRegion)>, Refutation> {
         names
             .iter()
-            .map(|n| match regions.iter().find(|(name, _)| name == n) {
+            .map(|n| match positions.get(n.as_str()).map(|&k| &regions[k]) {
                 Some((name, b)) => Ok((name.clone(), b.clone())),
                 None => Err(Refutation::ObstacleRequired {
                     obstacle: n.clone(),
@@ -102,8 +108,7 @@ pub(super) fn decide(
         .map(|(n, b)| (n.clone(), b.clone(), true))
         .collect();
     goals.extend(reach.iter().map(|(n, b)| (n.clone(), b.clone(), false)));
-    let position = |n: &str| regions.iter().position(|(m, _)| m == n);
-    goals.sort_by_key(|(n, _, _)| position(n));
+    goals.sort_by_key(|(n, _, _)| positions.get(n.as_str()).copied());
     let mut recur_goals = Vec::new();
     let mut reach_goals = Vec::new();
     for (name, goal, recurs) in goals {

@@ -26,6 +26,8 @@ pub struct Campaign {
     pub shard: (u64, u64),
     /// Worker threads.
     pub jobs: usize,
+    /// Seconds each trial's decision may take (at most the trial's duration).
+    pub timeout: Option<f64>,
 }
 
 /// Trials run at once between writes: bounds the memory a campaign holds.
@@ -84,7 +86,8 @@ impl Campaign {
                     .par_iter()
                     .map(|&k| {
                         let duration = trial_duration(&self.conf, self.seed, k);
-                        let result = run_trial(k, &self.problem(k), duration, controller);
+                        let result =
+                            run_trial(k, &self.problem(k), duration, controller, self.timeout);
                         done();
                         result
                     })

@@ -322,15 +322,20 @@ struct Outcome {
 /// chainsynth declares only what it proved: realizable (then it executes,
 /// holding the chain at rest until its plan is ready), unrealizable (no
 /// trajectory), or nothing when the decision did not finish within the trial.
+///
+/// # Arguments
+/// * `timeout`: seconds the decision may take (at most the trial's duration).
 pub fn run_trial(
     index: u64,
     problem: &Problem,
     duration: u64,
     controller: Controller,
+    timeout: Option<f64>,
 ) -> TrialResult {
     let dt = problem.period.unwrap_or(crate::synth::DEFAULT_PERIOD);
+    let decision_limit = timeout.map_or(duration as f64, |t| t.min(duration as f64));
     let outcome = match controller {
-        Controller::Chainsynth => chainsynth_outcome(problem, duration, dt),
+        Controller::Chainsynth => chainsynth_outcome(problem, duration, decision_limit, dt),
         Controller::ReferenceLqr => {
             let start_time = Stamp::now();
             let started = Instant::now();
@@ -358,10 +363,11 @@ pub fn run_trial(
             &[],
         )
     });
+    let atoms = problem.formula.atoms();
     let goals = problem
         .regions
         .iter()
-        .filter(|g| problem.formula.atoms().contains(&g.name))
+        .filter(|g| atoms.contains(&g.name))
         .count();
     // Declared realizable, safe, and every goal visited at least once in the trial.
     let satisfied = check
@@ -403,7 +409,7 @@ pub fn run_trial(
     }
 }
 
-fn chainsynth_outcome(problem: &Problem, duration: u64, dt: f64) -> Outcome {
+fn chainsynth_outcome(problem: &Problem, duration: u64, decision_limit: f64, dt: f64) -> Outcome {
     let mut options = SynthOptions {
         sim: SimOptions {
             duration: Some(duration as f64),
@@ -411,8 +417,9 @@ fn chainsynth_outcome(problem: &Problem, duration: u64, dt: f64) -> Outcome {
         },
         ..SynthOptions::default()
     };
-    // The trial ends after its duration: so does the decision.
-    options.decide.deadline = Some(Instant::now() + std::time::Duration::from_secs(duration));
+    // The trial ends after its duration: so does the decision, or sooner.
+    options.decide.deadline =
+        Some(Instant::now() + std::time::Duration::from_secs_f64(decision_limit.max(0.0)));
     let run = synthesize(problem, &options);
     let declared = match run.verdict {
         Realizability::Realizable(_) => Some((true, run.decision_time)),
