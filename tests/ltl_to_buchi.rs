@@ -47,6 +47,28 @@ proptest! {
         prop_assert_eq!(common::automaton_accepts(&buchi, &w), expected, "Büchi of {}", f);
     }
 
+    /// verify's own tableau, on the lasso word as a graph (a path into a
+    /// cycle), agrees with the evaluator and the translator: the cross-check
+    /// of the second construction that re-checks refutations.
+    #[test]
+    fn verifys_tableau_agrees_with_the_translator(f in formula(20), w in lasso()) {
+        let letters: Vec<&Letter> = w.prefix.iter().chain(&w.cycle).collect();
+        let n = letters.len();
+        let loop_to = w.prefix.len();
+        let found = chainsynth::verify::exists_accepting_run(
+            &f,
+            &PROPS,
+            &|node, k| letters[node].contains(PROPS[k]),
+            &|node| vec![if node + 1 < n { node + 1 } else { loop_to }],
+            0,
+            1_000_000,
+        );
+        if let Some(found) = found {
+            prop_assert_eq!(found, w.satisfies(&f), "tableau on {}", f);
+            prop_assert_eq!(found, common::automaton_accepts(&translate(&f), &w), "translator on {}", f);
+        }
+    }
+
     /// Negation normal form and simplification keep the meaning.
     #[test]
     fn normal_forms_keep_meaning(f in formula(25), w in lasso()) {

@@ -4,7 +4,7 @@ use super::grid::{self, World};
 use crate::abstraction::Cell;
 use crate::certificate::{Certificate, CERTIFICATE_VERSION};
 use crate::geometry::{BoxRegion, Shape};
-use crate::ltl::{negation_normal_form, simplify, Formula, Lasso, Letter};
+use crate::ltl::{Formula, Lasso, Letter};
 use crate::product::{Refutation, Verdict, WitnessKind};
 use crate::spec::Problem;
 
@@ -65,18 +65,34 @@ fn adjacent(a: &Cell, b: &Cell) -> bool {
     meets_closure(a, b) || meets_closure(b, a)
 }
 
-/// Whether the formula only asks to reach and recur to regions (re-derived:
-/// `G F p`, `F p`, and `G ψ` with ψ over obstacles true when none holds).
+/// Whether the formula only asks to reach and recur to regions, recognised
+/// here without the producer's simplifier: its conjuncts (nested `&`
+/// flattened, `true` dropped, `G G` and `F F` collapsed) are `F p`, `G F p`,
+/// or `G ψ` with ψ propositional over obstacles and true where none holds.
+/// A formula the producer recognised after rewriting it, but that is not in
+/// this form, is reported as not checked, never as checked.
 fn reach_or_recur(f: &Formula, obstacles: &[&str]) -> bool {
-    let parts = match simplify(&negation_normal_form(f)) {
-        Formula::And(parts) => parts,
-        other => vec![other],
-    };
-    parts.iter().all(|p| match p {
-        Formula::True => true,
-        Formula::Finally(a) => matches!(**a, Formula::Atom(_)),
-        Formula::Globally(a) => match &**a {
-            Formula::Finally(b) => matches!(**b, Formula::Atom(_)),
+    fn conjuncts<'a>(f: &'a Formula, out: &mut Vec<&'a Formula>) {
+        match f {
+            Formula::And(parts) => parts.iter().for_each(|p| conjuncts(p, out)),
+            Formula::True => {}
+            other => out.push(other),
+        }
+    }
+    fn collapse(f: &Formula) -> &Formula {
+        match f {
+            Formula::Globally(a) if matches!(**a, Formula::Globally(_)) => collapse(a),
+            Formula::Finally(a) if matches!(**a, Formula::Finally(_)) => collapse(a),
+            other => other,
+        }
+    }
+    let folded = fold_constants(f);
+    let mut parts = Vec::new();
+    conjuncts(&folded, &mut parts);
+    parts.iter().all(|p| match collapse(p) {
+        Formula::Finally(a) => matches!(collapse(a), Formula::Atom(_)),
+        Formula::Globally(a) => match collapse(a) {
+            Formula::Finally(b) => matches!(collapse(b), Formula::Atom(_)),
             psi => {
                 psi.is_propositional()
                     && psi.atoms().iter().all(|x| obstacles.contains(&x.as_str()))
@@ -85,6 +101,127 @@ fn reach_or_recur(f: &Formula, obstacles: &[&str]) -> bool {
         },
         _ => false,
     })
+}
+
+/// The formula with its constant parts evaluated (`true <-> G true` is
+/// `true`), by the plain laws of each operator; verify's own, small rewrite.
+fn fold_constants(f: &Formula) -> Formula {
+    use Formula as F;
+    let constant = |x: &F| match x {
+        F::True => Some(true),
+        F::False => Some(false),
+        _ => None,
+    };
+    let not = |x: F| match x {
+        F::True => F::False,
+        F::False => F::True,
+        other => F::Not(Box::new(other)),
+    };
+    let b = Box::new;
+    match f {
+        F::True | F::False | F::Atom(_) => f.clone(),
+        F::Not(a) => not(fold_constants(a)),
+        F::And(parts) | F::Or(parts) => {
+            let and = matches!(f, F::And(_));
+            let mut kept = Vec::new();
+            for p in parts.iter().map(fold_constants) {
+                match constant(&p) {
+                    Some(v) if v == and => {}
+                    Some(_) => return if and { F::False } else { F::True },
+                    None => kept.push(p),
+                }
+            }
+            match kept.len() {
+                0 => {
+                    if and {
+                        F::True
+                    } else {
+                        F::False
+                    }
+                }
+                1 => kept.pop().expect("one part"),
+                _ => {
+                    if and {
+                        F::And(kept)
+                    } else {
+                        F::Or(kept)
+                    }
+                }
+            }
+        }
+        F::Implies(x, y) => fold_constants(&F::Or(vec![F::Not(x.clone()), (**y).clone()])),
+        F::Equiv(x, y) | F::Xor(x, y) => {
+            let (x, y) = (fold_constants(x), fold_constants(y));
+            let equiv = matches!(f, F::Equiv(..));
+            match (constant(&x), constant(&y)) {
+                (Some(p), Some(q)) => {
+                    if (p == q) == equiv {
+                        F::True
+                    } else {
+                        F::False
+                    }
+                }
+                (Some(p), None) => {
+                    if p == equiv {
+                        y
+                    } else {
+                        not(y)
+                    }
+                }
+                (None, Some(q)) => {
+                    if q == equiv {
+                        x
+                    } else {
+                        not(x)
+                    }
+                }
+                (None, None) => {
+                    if equiv {
+                        F::Equiv(b(x), b(y))
+                    } else {
+                        F::Xor(b(x), b(y))
+                    }
+                }
+            }
+        }
+        F::Globally(a) | F::Finally(a) => {
+            let a = fold_constants(a);
+            match constant(&a) {
+                Some(_) => a,
+                None if matches!(f, F::Globally(_)) => F::Globally(b(a)),
+                None => F::Finally(b(a)),
+            }
+        }
+        F::Until(x, y) | F::Release(x, y) | F::WeakUntil(x, y) | F::StrongRelease(x, y) => {
+            let (x, y) = (fold_constants(x), fold_constants(y));
+            match (f, constant(&x), constant(&y)) {
+                // a U b and a M b need b; a R b and a W b hold while b does.
+                (F::Until(..), _, Some(v)) | (F::Release(..), _, Some(v)) => {
+                    if v {
+                        F::True
+                    } else {
+                        F::False
+                    }
+                }
+                (F::Until(..), Some(false), None) => y,
+                (F::Until(..), Some(true), None) => F::Finally(b(y)),
+                (F::Release(..), Some(true), None) => y,
+                (F::Release(..), Some(false), None) => F::Globally(b(y)),
+                (F::WeakUntil(..), Some(true), _) | (F::WeakUntil(..), _, Some(true)) => F::True,
+                (F::WeakUntil(..), Some(false), _) => y,
+                (F::WeakUntil(..), None, Some(false)) => F::Globally(b(x)),
+                (F::StrongRelease(..), Some(false), _) | (F::StrongRelease(..), _, Some(false)) => {
+                    F::False
+                }
+                (F::StrongRelease(..), Some(true), _) => y,
+                (F::StrongRelease(..), None, Some(true)) => F::Finally(b(x)),
+                (F::Until(..), None, None) => F::Until(b(x), b(y)),
+                (F::Release(..), None, None) => F::Release(b(x), b(y)),
+                (F::WeakUntil(..), None, None) => F::WeakUntil(b(x), b(y)),
+                _ => F::StrongRelease(b(x), b(y)),
+            }
+        }
+    }
 }
 
 /// Checks the certificate of an answer about `problem`.
@@ -189,7 +326,9 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
                 WitnessKind::Visits => {
                     let names: Vec<&str> = obstacles.iter().map(|(n, _)| *n).collect();
                     if !reach_or_recur(&problem.formula, &names) {
-                        return Invalid("a visits witness needs a formula that only reaches and recurs to regions".into());
+                        // Not in the form a visits witness stands for (the
+                        // producer saw it after rewriting): re-decide instead.
+                        return redecide(problem, true);
                     }
                     // While in a cell the path is in every region that contains
                     // the cell, and perhaps others: these letters are lower
@@ -243,25 +382,30 @@ fn verify_refutation(problem: &Problem, r: &Refutation) -> CertificateCheck {
             }
             None => Invalid(format!("{name} is not an obstacle of the problem")),
         },
-        _ => {
-            // The other refutations are re-decided on the full grid.
-            let Some((y, regions, obstacles)) = box_world(problem) else {
-                return Unchecked("the world has non-box regions".into());
-            };
-            let world = World {
-                workspace: y,
-                regions,
-                obstacles: obstacles.iter().map(|o| o.1).collect(),
-                start,
-            };
-            match grid::realizable(&world, &problem.formula) {
-                Some(false) => Valid,
-                Some(true) => Invalid("a run satisfying the formula exists".into()),
-                None => Unchecked(format!(
-                    "the grid is too large to re-check (over {} cells)",
-                    grid::LIMIT
-                )),
-            }
-        }
+        // The other refutations are re-decided on the full grid.
+        _ => redecide(problem, false),
+    }
+}
+
+/// Re-decides the answer on the full grid with verify's own tableau: valid
+/// when it agrees that the formula is (or is not) realizable.
+fn redecide(problem: &Problem, claimed_realizable: bool) -> CertificateCheck {
+    let Some((y, regions, obstacles)) = box_world(problem) else {
+        return CertificateCheck::Unchecked("the world has non-box regions".into());
+    };
+    let world = World {
+        workspace: y,
+        regions,
+        obstacles: obstacles.iter().map(|o| o.1).collect(),
+        start: problem.start(),
+    };
+    match grid::realizable(&world, &problem.formula) {
+        Some(found) if found == claimed_realizable => CertificateCheck::Valid,
+        Some(true) => CertificateCheck::Invalid("a run satisfying the formula exists".into()),
+        Some(false) => CertificateCheck::Invalid("no run satisfies the formula".into()),
+        None => CertificateCheck::Unchecked(format!(
+            "the grid is too large to re-check (over {} cells)",
+            grid::LIMIT
+        )),
     }
 }

@@ -1,13 +1,13 @@
 //! A brute-force decision on the full grid of every box coordinate (cells of
-//! every dimension, closure adjacency, Emerson-Lei Büchi fixpoint), used to
-//! re-check refutations. Limited in size: beyond it a refutation is reported as
+//! every dimension, closure adjacency), with verify's own tableau for the
+//! formula (`tableau`, not the producer's translator), used to re-check
+//! refutations. Limited in size: beyond it a refutation is reported as
 //! not checked, never as checked.
 
-use crate::automaton::{degeneralize, translate};
 use crate::geometry::BoxRegion;
 use crate::ltl::Formula;
 
-/// Grid cells times automaton states beyond which the re-check is not attempted.
+/// Grid cells, and product nodes of the tableau, beyond which the re-check is not attempted.
 pub const LIMIT: usize = 4_000_000;
 
 /// A box world.
@@ -45,11 +45,10 @@ pub fn realizable(world: &World, formula: &Formula) -> Option<bool> {
         .collect();
     // Axis j has 2 m_j - 1 elements: points at even indices, open intervals at odd.
     let sizes: Vec<usize> = axes.iter().map(|c| 2 * c.len() - 1).collect();
-    let automaton = degeneralize(&translate(formula));
     let cells = sizes
         .iter()
         .try_fold(1usize, |acc, &s| acc.checked_mul(s))?;
-    if cells.checked_mul(automaton.state_count())? > LIMIT {
+    if cells > LIMIT {
         return None;
     }
     let coordinate = |j: usize, e: usize| {
@@ -90,14 +89,16 @@ pub fn realizable(world: &World, formula: &Formula) -> Option<bool> {
             }
         })
         .collect();
-    let holds: Vec<Vec<bool>> = automaton
-        .propositions
+    let mut atoms: Vec<&str> = world.regions.iter().map(|r| r.0).collect();
+    atoms.sort_unstable();
+    atoms.dedup();
+    let holds: Vec<Vec<bool>> = atoms
         .iter()
         .map(|p| {
             let boxes: Vec<&BoxRegion> = world
                 .regions
                 .iter()
-                .filter(|r| r.0 == p)
+                .filter(|r| r.0 == *p)
                 .map(|r| r.1)
                 .collect();
             (0..cells)
@@ -105,21 +106,12 @@ pub fn realizable(world: &World, formula: &Formula) -> Option<bool> {
                 .collect()
         })
         .collect();
-    let accepting = automaton.accepting_states.clone().unwrap_or_default();
-    let q_count = automaton.state_count();
-    let node = |cell: usize, q: usize| cell * q_count + q;
-    // Successor lists of the product, built for reachable nodes.
-    let mut succ: Vec<Vec<usize>> = vec![Vec::new(); cells * q_count];
-    let mut reached = vec![false; cells * q_count];
-    let first = node(encode(&start), automaton.initial);
-    reached[first] = true;
-    let mut stack = vec![first];
-    while let Some(v) = stack.pop() {
-        let (cell, q) = (v / q_count, v % q_count);
+    // Neighbours by closure: every axis moves down (interval to end point)
+    // or every axis moves up (point to interval), at least one axis moving;
+    // and the cell itself (the word is read up to stuttering).
+    let moves = |cell: usize| -> Vec<usize> {
         let e = decode(cell);
         let mut moves = vec![cell];
-        // Neighbours by closure: every axis moves down (interval to end point)
-        // or every axis moves up (point to interval), at least one axis moving.
         for up in [false, true] {
             let movable: Vec<usize> = (0..d).filter(|&j| e[j].is_multiple_of(2) == up).collect();
             for mask in 1..(1usize << movable.len()) {
@@ -149,47 +141,14 @@ pub fn realizable(world: &World, formula: &Formula) -> Option<bool> {
                 }
             }
         }
-        for edge in &automaton.edges[q] {
-            if !edge.guard.eval(|p| holds[p as usize][cell]) {
-                continue;
-            }
-            for &m in &moves {
-                let w = node(m, edge.target);
-                succ[v].push(w);
-                if !reached[w] {
-                    reached[w] = true;
-                    stack.push(w);
-                }
-            }
-        }
-    }
-    // Emerson-Lei: the greatest set of reached nodes each of which has a path
-    // of one or more steps inside the set to an accepting node of the set.
-    let n = succ.len();
-    let mut pred: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for (v, out) in succ.iter().enumerate() {
-        for &w in out {
-            pred[w].push(v);
-        }
-    }
-    let mut set = reached;
-    loop {
-        let mut good = vec![false; n];
-        let mut queue: Vec<usize> = (0..n)
-            .filter(|&v| set[v] && accepting[v % q_count])
-            .collect();
-        while let Some(w) = queue.pop() {
-            for &v in &pred[w] {
-                if set[v] && !good[v] {
-                    good[v] = true;
-                    queue.push(v);
-                }
-            }
-        }
-        let next: Vec<bool> = (0..n).map(|v| set[v] && good[v]).collect();
-        if next == set {
-            return Some(set.iter().any(|&b| b));
-        }
-        set = next;
-    }
+        moves
+    };
+    super::tableau::exists_accepting_run(
+        formula,
+        &atoms,
+        &|cell, k| holds[k][cell],
+        &moves,
+        encode(&start),
+        LIMIT,
+    )
 }

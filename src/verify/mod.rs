@@ -5,8 +5,10 @@
 mod certificate;
 mod grid;
 mod run;
+mod tableau;
 mod trajectory;
 
 pub use certificate::{verify_certificate, CertificateCheck};
 pub use run::{verify_run_report, RunCheck};
+pub use tableau::exists_accepting_run;
 pub use trajectory::{verify_trajectory, Stepping, TrajectoryCheck, Violation};
