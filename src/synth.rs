@@ -15,7 +15,7 @@ use crate::spec::Problem;
 use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
 
 /// Options for [`synthesize`].
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SynthOptions {
     /// Limits of the decision.
@@ -28,6 +28,22 @@ pub struct SynthOptions {
     pub skip_simulation: bool,
     /// LQR weights: state (Q = q I) and input (R = rho); both 1 when zero.
     pub lqr_weights: (f64, f64),
+    /// Whether runs may blend past waypoints where it is certified safe
+    /// (otherwise they stop at every waypoint).
+    pub blend: bool,
+}
+
+impl Default for SynthOptions {
+    fn default() -> Self {
+        SynthOptions {
+            decide: DecideOptions::default(),
+            plan: PlanOptions::default(),
+            sim: SimOptions::default(),
+            skip_simulation: false,
+            lqr_weights: (0.0, 0.0),
+            blend: true,
+        }
+    }
 }
 
 /// Wall-clock time of each stage, in milliseconds.
@@ -222,17 +238,49 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
             let held = run.hold_steps as f64 * dt;
             sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
         }
-        let simulated = simulate(
-            &polyline,
-            &problem.init,
-            &problem.input,
-            problem.order,
-            dt,
-            &gain,
-            &sim,
-        );
-        let mut trajectory = match simulated {
-            Ok(t) => t,
+        let corner_free = |a: &[f64], b: &[f64], c: &[f64]| {
+            obstacles
+                .iter()
+                .all(|o| crate::plan::triangle_misses_box(a, b, c, o))
+        };
+        let blending = crate::sim::Blending {
+            corner_free: &corner_free,
+        };
+        let stepping = match options.sim.model {
+            Model::Euler => Stepping::Euler,
+            Model::Zoh => Stepping::Zoh,
+        };
+        let attempt = |blend: bool| {
+            let mut trajectory = simulate(
+                &polyline,
+                &problem.init,
+                &problem.input,
+                problem.order,
+                dt,
+                &gain,
+                &sim,
+                blend.then_some(&blending),
+            )?;
+            hold_at_start(&mut trajectory, &problem.init, run.hold_steps);
+            let verifying = Instant::now();
+            let check = verify_trajectory(
+                problem,
+                &trajectory.states,
+                &trajectory.inputs,
+                dt,
+                stepping,
+                &trajectory.cycle_starts,
+            );
+            Ok::<_, crate::sim::SimError>((trajectory, check, ms(verifying)))
+        };
+        // A blended run that does not verify falls back to stopping at every
+        // waypoint, which is always certified.
+        let mut attempted = attempt(options.blend);
+        if options.blend && attempted.as_ref().is_ok_and(|(_, c, _)| !c.passed()) {
+            attempted = attempt(false);
+        }
+        let (trajectory, check, verify_ms) = match attempted {
+            Ok(done) => done,
             Err(e) => {
                 run.failure = Some(e.to_string());
                 run.polyline = Some(polyline);
@@ -241,22 +289,8 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
                 return run;
             }
         };
-        hold_at_start(&mut trajectory, &problem.init, run.hold_steps);
-        timings.simulate_ms = ms(started);
-        let started = Instant::now();
-        let stepping = match options.sim.model {
-            Model::Euler => Stepping::Euler,
-            Model::Zoh => Stepping::Zoh,
-        };
-        let check = verify_trajectory(
-            problem,
-            &trajectory.states,
-            &trajectory.inputs,
-            dt,
-            stepping,
-            &trajectory.cycle_starts,
-        );
-        timings.verify_ms = ms(started);
+        timings.verify_ms = verify_ms;
+        timings.simulate_ms = ms(started) - verify_ms;
         if check.passed() && check.formula_holds.is_none() {
             run.failure = Some(
                 "the run is not verified: it holds no complete cycle, so the formula was not evaluated (simulate longer)".into(),

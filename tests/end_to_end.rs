@@ -191,3 +191,37 @@ fn verify_rejects_tampered_run_reports() {
     assert_eq!(o.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Around a wall, a second-order chain blends past the corner waypoints
+/// instead of stopping at each: the first cycle is shorter than with stops,
+/// and both runs verify.
+#[test]
+fn blending_past_waypoints_is_faster_and_verifies() {
+    let p = spec::parse(
+        "l.spec",
+        "system { dims 2 order 2 input box [-1, 1]^2 period 0.05 }
+         workspace box [-10, 10]^2
+         region home = box [-9, -8]^2
+         region far = box [8, 9] x [-9, -8]
+         obstacle wall = box [-7, 7] x [-10, 6]
+         init [-8.5, -8.5]
+         spec G F far & G F home",
+    )
+    .unwrap();
+    let first_cycle = |blend: bool| {
+        let run = synthesize(
+            &p,
+            &SynthOptions {
+                blend,
+                ..SynthOptions::default()
+            },
+        );
+        assert!(run.verified(), "blend {blend}: {:?}", run.failure);
+        run.check.unwrap().all_visited_at[0]
+    };
+    let (stopping, blended) = (first_cycle(false), first_cycle(true));
+    assert!(
+        blended < 0.95 * stopping,
+        "blended {blended:.2} s, stopping {stopping:.2} s"
+    );
+}

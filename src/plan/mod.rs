@@ -14,7 +14,7 @@
 mod certify;
 mod socp;
 
-pub use certify::{segment_misses_box, SegmentCertificate};
+pub use certify::{segment_misses_box, triangle_misses_box, SegmentCertificate};
 
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +70,11 @@ pub struct Waypoint {
     pub point: Vec<f64>,
     /// Whether the waypoint is a visit (or the start) that must be kept.
     pub visit: bool,
+    /// For a visit of a reach-or-recur witness: a box inside every goal the
+    /// visit stands for. A run that blends past the waypoint must still pass
+    /// through this box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub visit_box: Option<BoxRegion>,
 }
 
 /// A certified polyline: `prefix` from the start, then `cycle` forever; the
@@ -85,6 +90,11 @@ pub struct Polyline {
     pub certificates: Vec<SegmentCertificate>,
     /// Whether the SOCP solved and its waypoints were used.
     pub optimized: bool,
+    /// Whether the run may blend past waypoints (reach-or-recur witnesses,
+    /// whose formula only asks that the visits be made and the obstacles
+    /// avoided), within triangles certified to miss every obstacle.
+    #[serde(default)]
+    pub blend: bool,
 }
 
 /// Why no certified polyline came out.
@@ -267,6 +277,7 @@ pub fn plan(
         cycle,
         certificates,
         optimized,
+        blend: witness.kind == WitnessKind::Visits,
     })
 }
 
@@ -287,9 +298,14 @@ fn certify_chain(
     obstacles: &[BoxRegion],
     options: &PlanOptions,
 ) -> Result<Segments, PlanError> {
+    let visit_box = |n: &Node| {
+        (n.visit && kind == WitnessKind::Visits)
+            .then(|| BoxRegion::new(n.cell.lo.clone(), n.cell.hi.clone()))
+    };
     let mut waypoints = vec![Waypoint {
         point: nodes[0].point.clone(),
         visit: nodes[0].visit,
+        visit_box: visit_box(&nodes[0]),
     }];
     let mut certificates = Vec::new();
     let mut i = 0;
@@ -330,6 +346,7 @@ fn certify_chain(
         waypoints.push(Waypoint {
             point: nodes[j].point.clone(),
             visit: nodes[j].visit,
+            visit_box: visit_box(&nodes[j]),
         });
         i = j;
     }

@@ -8,8 +8,9 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::control::{discretize, input_bound, Gain, Model, Profile};
+use crate::geometry::BoxRegion;
 use crate::geometry::Shape;
-use crate::plan::Polyline;
+use crate::plan::{Polyline, Waypoint};
 
 /// Options for [`simulate`].
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -95,46 +96,286 @@ struct Reference {
     inputs: Vec<Vec<f64>>,
 }
 
+/// One straight move from rest to rest: from `from` along the unit vector
+/// `e` by `length`, its scalar chain states `s[k]` (k = 0..=T, at rest at both
+/// ends) and inputs `v[k]` (k < T), starting at step `start`.
+struct Piece {
+    from: Vec<f64>,
+    to: Vec<f64>,
+    e: Vec<f64>,
+    length: f64,
+    s: Vec<DVector<f64>>,
+    v: Vec<f64>,
+    start: usize,
+    /// The box the waypoint at the piece's end must be passed through, if it is a visit.
+    visit_box: Option<BoxRegion>,
+}
+
+impl Piece {
+    fn steps(&self) -> usize {
+        self.v.len()
+    }
+
+    fn end(&self) -> usize {
+        self.start + self.steps()
+    }
+
+    /// The scalar chain state at global step k (0 before, at rest after).
+    fn state(&self, k: usize) -> Option<&DVector<f64>> {
+        (k >= self.start).then(|| &self.s[(k - self.start).min(self.steps())])
+    }
+
+    /// The fraction of the move made by step k.
+    fn fraction(&self, k: usize) -> f64 {
+        self.state(k).map_or(0.0, |s| s[0] / self.length)
+    }
+
+    /// The scalar input at global step k.
+    fn input(&self, k: usize) -> f64 {
+        if k >= self.start && k < self.end() {
+            self.v[k - self.start]
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Whether `x` lies in U scaled by `share`.
+fn within_share(u: &Shape, x: &[f64], share: f64) -> bool {
+    match u {
+        Shape::Box(b) => (0..x.len()).all(|j| share * b.lo[j] <= x[j] && x[j] <= share * b.hi[j]),
+        Shape::Polytope(p) => {
+            p.h.iter()
+                .zip(&p.k)
+                .all(|(row, k)| row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>() <= share * k)
+        }
+    }
+}
+
+/// How a reference may blend past waypoints: `corner_free(a, b, c)` says
+/// whether the triangle of three consecutive waypoints misses every obstacle.
+pub struct Blending<'a> {
+    /// The triangle test.
+    pub corner_free: &'a CornerTest<'a>,
+}
+
+/// Whether the triangle of three points misses every obstacle.
+pub type CornerTest<'a> = dyn Fn(&[f64], &[f64], &[f64]) -> bool + 'a;
+
+/// The reference through `points`: one rest-to-rest move per segment, each
+/// started as early as it safely can. Without blending, a move starts when
+/// the one before ends (the chain stops at every waypoint). With blending,
+/// move i + 1 may start while move i is under way, when
+/// * the triangle of the overlap's first point, the waypoint, and the
+///   overlap's last point misses every obstacle,
+/// * at most two moves overlap, and they end in the order they began,
+/// * at every step of the overlap the later move has done no larger a share
+///   of its part of the overlap than the earlier one of its part, so the
+///   position is a convex combination of the triangle's corners, and so is
+///   every straight segment between consecutive samples,
+/// * the summed input stays in U scaled by `share`, and
+/// * when the middle waypoint is a visit, some step is inside its visit box.
+///
+/// The moves superpose exactly: the chain is linear and each move is a
+/// trajectory of the stepping model from rest, so the sum is one too.
+#[allow(clippy::too_many_arguments)]
 fn segments_reference(
-    points: &[&[f64]],
+    points: &[&Waypoint],
     u: &Shape,
     order: usize,
     dt: f64,
     share: f64,
     model: Model,
+    blending: Option<(&Blending, f64)>,
 ) -> Result<Reference, SimError> {
-    let d = points[0].len();
+    let d = points[0].point.len();
+    // Each move may use a fraction of the input, so that two at once fit in U.
+    let piece_share = share * blending.map_or(1.0, |(_, fraction)| fraction);
+    let blending = blending.map(|(b, _)| b);
     let (A, B) = discretize(order, dt, model);
-    let mut states = Vec::new();
-    let mut inputs = Vec::new();
+    let mut pieces: Vec<Piece> = Vec::new();
+    let mut total = 0usize;
     for pair in points.windows(2) {
-        let (a, b) = (pair[0], pair[1]);
+        let (a, b) = (&pair[0].point, &pair[1].point);
         let delta: Vec<f64> = a.iter().zip(b).map(|(x, y)| y - x).collect();
         let length = delta.iter().map(|v| v * v).sum::<f64>().sqrt();
         if length == 0.0 {
             continue;
         }
         let e: Vec<f64> = delta.iter().map(|v| v / length).collect();
-        let left = MAX_SAMPLES - states.len();
-        let profile = Profile::within(length, input_bound(u, &e, share), order, dt, left)
+        let left = MAX_SAMPLES - total;
+        let profile = Profile::within(length, input_bound(u, &e, piece_share), order, dt, left)
             .filter(|p| crate::limits::fits(p.steps(), sample_bytes(d, order)))
             .ok_or_else(|| too_many("a segment at this input bound and period", f64::INFINITY))?;
-        let mut s = DVector::<f64>::zeros(order);
-        for k in 0..profile.steps() {
-            let mut x = vec![0.0; d * order];
-            for j in 0..d {
-                x[j] = a[j] + e[j] * s[0];
-                for i in 1..order {
-                    x[i * d + j] = e[j] * s[i];
-                }
-            }
-            let v = profile.input(k);
-            states.push(x);
-            inputs.push(e.iter().map(|ej| ej * v).collect());
-            s = &A * s + &B * v;
+        total += profile.steps();
+        let mut s = vec![DVector::<f64>::zeros(order)];
+        let v: Vec<f64> = (0..profile.steps()).map(|k| profile.input(k)).collect();
+        for &vk in &v {
+            let next = &A * s.last().expect("not empty") + &B * vk;
+            s.push(next);
+        }
+        let start = pieces.last().map_or(0, Piece::end);
+        pieces.push(Piece {
+            from: a.clone(),
+            to: b.clone(),
+            e,
+            length,
+            s,
+            v,
+            start,
+            visit_box: pair[1].visit_box.clone(),
+        });
+    }
+    if let Some(blending) = blending {
+        for i in 1..pieces.len() {
+            pieces[i].start = earliest_start(&pieces, i, u, share, blending);
         }
     }
+    let steps = pieces.iter().map(Piece::end).max().unwrap_or(0);
+    let mut states = Vec::with_capacity(steps);
+    let mut inputs = Vec::with_capacity(steps);
+    // Positions are taken from the exact waypoint where the moves under way
+    // began, so a run at rest sits exactly on its waypoint (a corner or a
+    // face may be a set of measure zero that must be hit).
+    let mut first_active = 0;
+    for k in 0..steps {
+        while first_active < pieces.len() && pieces[first_active].end() <= k {
+            first_active += 1;
+        }
+        let active = pieces[first_active..].iter().take_while(|p| p.start <= k);
+        let mut x = vec![0.0; d * order];
+        match pieces.get(first_active).filter(|p| p.start <= k) {
+            Some(p) => x[..d].copy_from_slice(&p.from),
+            None => x[..d].copy_from_slice(
+                first_active
+                    .checked_sub(1)
+                    .map_or(&points[0].point, |i| &pieces[i].to),
+            ),
+        }
+        let mut input = vec![0.0; d];
+        for p in active {
+            let s = p.state(k).expect("started");
+            let v = p.input(k);
+            for j in 0..d {
+                for i in 0..order {
+                    x[i * d + j] += p.e[j] * s[i];
+                }
+                input[j] += p.e[j] * v;
+            }
+        }
+        states.push(x);
+        inputs.push(input);
+    }
     Ok(Reference { states, inputs })
+}
+
+/// The earliest start of piece i (pieces before it placed) that meets the
+/// blending conditions of [`segments_reference`]; the end of piece i - 1 when
+/// none does.
+fn earliest_start(pieces: &[Piece], i: usize, u: &Shape, share: f64, blending: &Blending) -> usize {
+    let (prev, next) = (&pieces[i - 1], &pieces[i]);
+    let no_overlap = prev.end();
+    let corner: Vec<f64> = prev
+        .from
+        .iter()
+        .zip(&prev.e)
+        .map(|(a, e)| a + e * prev.length)
+        .collect();
+    // At most two moves at once, started and ended in order.
+    let mut lower = (prev.start + 1).max(no_overlap.saturating_sub(next.steps()));
+    if i >= 2 {
+        lower = lower.max(pieces[i - 2].end());
+    }
+    if lower >= no_overlap {
+        return no_overlap;
+    }
+    let visit = prev.visit_box.as_ref().map(|b| {
+        // Strictly inside by far more than rounding: the run tracks the
+        // reference to rounding, and visits count on the closed box.
+        let shrink = |v: f64| 1e-9 * (1.0 + v.abs());
+        BoxRegion::new(
+            b.lo.iter().map(|&v| v + shrink(v)).collect(),
+            b.hi.iter().map(|&v| v - shrink(v)).collect(),
+        )
+    });
+    if visit.as_ref().is_some_and(|b| b.is_empty()) {
+        return no_overlap;
+    }
+    let d = corner.len();
+    let feasible = |start: usize| {
+        let later = |k: usize| {
+            if k < start {
+                0.0
+            } else {
+                next.s[(k - start).min(next.steps())][0] / next.length
+            }
+        };
+        let later_input = |k: usize| {
+            if k >= start && k - start < next.steps() {
+                next.v[k - start]
+            } else {
+                0.0
+            }
+        };
+        // Within the overlap, measured from where it begins: the earlier move
+        // goes from fraction f0 to 1, the later from 0 to f_end. While the
+        // later has made no larger a share of its part than the earlier of
+        // its part, the position is a convex combination of the overlap's
+        // first point, the corner and its last point.
+        let (f0, f_end) = (prev.fraction(start), later(no_overlap));
+        if !(f0 < 1.0 && f_end > 0.0) {
+            return false;
+        }
+        for k in start..no_overlap {
+            let (f_prev, f_next) = (prev.fraction(k), later(k));
+            let (done_prev, done_next) = ((f_prev - f0) / (1.0 - f0), f_next / f_end);
+            if !(-1e-12 <= done_next && done_next <= done_prev + 1e-12 && done_prev <= 1.0 + 1e-12)
+            {
+                return false;
+            }
+            let (vp, vn) = (prev.input(k), later_input(k));
+            let sum: Vec<f64> = (0..d).map(|j| prev.e[j] * vp + next.e[j] * vn).collect();
+            if !within_share(u, &sum, share) {
+                return false;
+            }
+        }
+        // The visit: some step from the start of the move into the corner
+        // to the end of the move out of it passes through the visit box.
+        let first: Vec<f64> = (0..d)
+            .map(|j| prev.from[j] + prev.e[j] * prev.length * f0)
+            .collect();
+        let last: Vec<f64> = (0..d)
+            .map(|j| corner[j] + next.e[j] * next.length * f_end)
+            .collect();
+        if !(blending.corner_free)(&first, &corner, &last) {
+            return false;
+        }
+        // Steps before move i - 2 ended, or after move i + 1 may start, are
+        // left out: the position formula here does not count those moves.
+        let visit_from = if i >= 2 {
+            prev.start.max(pieces[i - 2].end())
+        } else {
+            prev.start
+        };
+        visit.as_ref().is_none_or(|b| {
+            (visit_from..=no_overlap).any(|k| {
+                let y: Vec<f64> = (0..d)
+                    .map(|j| {
+                        prev.from[j]
+                            + prev.e[j] * prev.length * prev.fraction(k)
+                            + next.e[j] * next.length * later(k)
+                    })
+                    .collect();
+                b.contains(&y)
+            })
+        })
+    };
+    // Candidate starts from the earliest, in at most 64 strides.
+    let stride = ((no_overlap - lower) / 64).max(1);
+    (lower..no_overlap)
+        .step_by(stride)
+        .find(|&start| feasible(start))
+        .unwrap_or(no_overlap)
 }
 
 /// Saturates an input to U (exactly, for a box).
@@ -170,10 +411,13 @@ fn saturate(u: &mut [f64], set: &Shape) {
 /// * `u`: the input set; inputs are saturated to it.
 /// * `order`, `dt`: the chain and the sample period.
 /// * `gain`: the LQR gain of one axis (for the same model and period).
+/// * `blending`: how the run may blend past waypoints (used when the
+///   polyline allows it); `None` stops at every waypoint.
 ///
 /// # Returns
 /// The sampled trajectory: the prefix once, then cycles until `cycles`
 /// complete or `duration` seconds have passed.
+#[allow(clippy::too_many_arguments)]
 pub fn simulate(
     polyline: &Polyline,
     init: &[f64],
@@ -182,28 +426,45 @@ pub fn simulate(
     dt: f64,
     gain: &Gain,
     options: &SimOptions,
+    blending: Option<&Blending>,
 ) -> Result<Trajectory, SimError> {
     let d = polyline.prefix[0].point.len();
-    let prefix_points: Vec<&[f64]> = polyline.prefix.iter().map(|w| w.point.as_slice()).collect();
-    let mut cycle_points: Vec<&[f64]> =
+    let prefix_points: Vec<&Waypoint> = polyline.prefix.iter().collect();
+    let mut cycle_points: Vec<&Waypoint> =
         vec![prefix_points.last().expect("the prefix holds the start")];
-    cycle_points.extend(polyline.cycle.iter().map(|w| w.point.as_slice()));
-    let prefix = segments_reference(
-        &prefix_points,
-        u,
-        order,
-        dt,
-        options.input_share,
-        options.model,
-    )?;
-    let cycle = segments_reference(
-        &cycle_points,
-        u,
-        order,
-        dt,
-        options.input_share,
-        options.model,
-    )?;
+    cycle_points.extend(polyline.cycle.iter());
+    let blending = blending.filter(|_| polyline.blend);
+    let references =
+        |blending: Option<(&Blending, f64)>| -> Result<(Reference, Reference), SimError> {
+            let reference = |points: &[&Waypoint]| {
+                segments_reference(
+                    points,
+                    u,
+                    order,
+                    dt,
+                    options.input_share,
+                    options.model,
+                    blending,
+                )
+            };
+            Ok((reference(&prefix_points)?, reference(&cycle_points)?))
+        };
+    // Moves at the full input overlap only where their inputs do not add
+    // up; at half the input each they may overlap anywhere, but each is
+    // slower. The fastest of stopping and the two blends is taken.
+    let (prefix, cycle) = {
+        let mut best = references(None)?;
+        if let Some(b) = blending {
+            for fraction in [1.0, 0.5] {
+                let blended = references(Some((b, fraction)))?;
+                let steps = |r: &(Reference, Reference)| r.0.states.len() + r.1.states.len();
+                if steps(&blended) < steps(&best) {
+                    best = blended;
+                }
+            }
+        }
+        best
+    };
     let total_steps = match options.duration {
         Some(seconds) => (seconds / dt).round(),
         None => {
@@ -223,7 +484,7 @@ pub fn simulate(
     let K = DMatrix::from_row_slice(1, order, &gain.k);
     let rest: Vec<f64> = {
         let mut x = vec![0.0; d * order];
-        x[..d].copy_from_slice(prefix_points.last().expect("non-empty"));
+        x[..d].copy_from_slice(&prefix_points.last().expect("non-empty").point);
         x
     };
     let reference = |k: usize| -> (&[f64], Vec<f64>) {
