@@ -40,6 +40,15 @@ pub const FORMULA_WORDS: &[&str] = &[
     "true", "false", "G", "F", "X", "U", "R", "W", "M", "V", "xor",
 ];
 
+/// Whether a word cannot name a region: a keyword, a formula word, or a
+/// run-together operator such as `GF` (letters `F`, `G` and `X` only), which
+/// the lexer splits into operators.
+pub fn is_reserved(word: &str) -> bool {
+    KEYWORDS.contains(&word)
+        || FORMULA_WORDS.contains(&word)
+        || (!word.is_empty() && word.chars().all(|c| matches!(c, 'F' | 'G' | 'X')))
+}
+
 /// Every punctuation and operator symbol the lexer knows, longest first.
 pub const SYMBOLS: &[&str] = &[
     "<->", "<=>", "->", "=>", "&&", "||", "[]", "<>", "<=", "{", "}", "[", "]", "(", ")", ",", ";",

@@ -5,7 +5,7 @@ use serde_json::Value;
 use super::{Problem, Region};
 use crate::geometry::{Polytope, Shape};
 use crate::ltl;
-use crate::syntax::{Span, SpecError, SpecErrorKind, SpecErrors, FORMULA_WORDS, KEYWORDS};
+use crate::syntax::{is_reserved, Span, SpecError, SpecErrorKind, SpecErrors};
 
 /// Reads a version-0 problem instance; its formula is the benchmark's
 /// `G !(obstacles) & G F goal_0 & ... & G F goal_k`.
@@ -49,6 +49,30 @@ impl Reader<'_> {
             Some(i) => i..i + quoted.len(),
             None => 0..self.src.len().min(1),
         }
+    }
+
+    /// The span of the label's string in the source: the first `"label"`
+    /// key whose value decodes to `label` (escapes such as `\u0000` and
+    /// `\u00e9` included).
+    fn span_of_label(&self, label: &str) -> Span {
+        let key = "\"label\"";
+        let mut from = 0;
+        while let Some(found) = self.src[from..].find(key) {
+            let after = from + found + key.len();
+            let rest = &self.src[after..];
+            let colon = rest.find(':').map_or(0, |c| c + 1);
+            let value_start =
+                after + colon + (rest[colon..].len() - rest[colon..].trim_start().len());
+            let mut stream =
+                serde_json::Deserializer::from_str(&self.src[value_start..]).into_iter::<String>();
+            if let Some(Ok(text)) = stream.next() {
+                if text == label {
+                    return value_start..value_start + stream.byte_offset();
+                }
+            }
+            from = after;
+        }
+        0..self.src.len().min(1)
     }
 
     fn error(&self, key: &str, message: impl Into<String>) -> SpecError {
@@ -159,10 +183,13 @@ impl Reader<'_> {
                     .ok_or_else(|| self.error(key, "a region's \"label\" must be a string"))?;
                 let valid = label.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_')
                     && label.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-                    && !KEYWORDS.contains(&label)
-                    && !FORMULA_WORDS.contains(&label);
+                    && !is_reserved(label);
                 if !valid {
-                    return Err(self.error(label, format!("label \"{label}\" is not a usable proposition name (letters, digits and _, not a keyword)")));
+                    return Err(SpecError::new(
+                        SpecErrorKind::Json,
+                        self.span_of_label(label),
+                        format!("label {} is not a usable proposition name (ASCII letters, digits and _, not a keyword or an operator such as GF)", serde_json::Value::from(label)),
+                    ));
                 }
                 let shape = Shape::from_polytope(self.polytope(item, label, Some(dims))?);
                 Ok(Region { name: label.to_string(), shape })
