@@ -15,11 +15,11 @@ seed() {
     done
 }
 seed spec_parser "$root"/specs/*.spec "$root"/grammar/examples/*/*.spec "$root"/tests/bad_input/*.spec
-seed json_instance "$root"/../shared/instances/worlds/*.json "$root"/tests/bad_input/json-*.json
+seed json_instance "$root"/tests/data/instances/worlds/*.json "$root"/tests/bad_input/json-*.json
 seed ltl_parser
 if [ -z "$(ls corpus/ltl_parser)" ]; then
     n=0
-    while IFS= read -r line; do n=$((n + 1)); printf '%s' "$line" > "corpus/ltl_parser/dac-$n"; done < "$root"/../shared/ltl/dac-patterns-no-next.txt
+    while IFS= read -r line; do n=$((n + 1)); printf '%s' "$line" > "corpus/ltl_parser/dac-$n"; done < "$root"/tests/data/ltl/dac-patterns-no-next.txt
 fi
 seed run_report "$root"/tests/bad_input/run-*.json
 status=0

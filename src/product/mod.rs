@@ -280,6 +280,53 @@ fn holds_off_obstacles(f: &Formula) -> bool {
     crate::ltl::Lasso::new(vec![], vec![Default::default()]).satisfies(f)
 }
 
+/// Whether every region of the formula is seen from the start: a straight
+/// segment from the start to the centre of the region's part in Y certainly
+/// misses every (box) obstacle. Then, for a reach-or-recur formula, every goal
+/// is reachable (Y is convex) and the answer is proven before any
+/// decomposition.
+fn goals_in_sight(
+    problem: &Problem,
+    workspace: &BoxRegion,
+    atoms: &std::collections::BTreeSet<String>,
+) -> bool {
+    let Some(obstacles) = problem
+        .obstacles
+        .iter()
+        .map(|o| o.shape.as_box().cloned())
+        .collect::<Option<Vec<BoxRegion>>>()
+    else {
+        return false;
+    };
+    let start = problem.start();
+    problem
+        .regions
+        .iter()
+        .filter(|r| atoms.contains(&r.name))
+        .all(|r| {
+            let Some(goal) = r.shape.as_box() else {
+                return false;
+            };
+            let lo: Vec<f64> = goal
+                .lo
+                .iter()
+                .zip(&workspace.lo)
+                .map(|(a, b)| a.max(*b))
+                .collect();
+            let hi: Vec<f64> = goal
+                .hi
+                .iter()
+                .zip(&workspace.hi)
+                .map(|(a, b)| a.min(*b))
+                .collect();
+            if lo.iter().zip(&hi).any(|(l, h)| l > h) {
+                return false;
+            }
+            let centre: Vec<f64> = lo.iter().zip(&hi).map(|(l, h)| l + (h - l) / 2.0).collect();
+            reach::segment_is_free(start, &centre, &obstacles)
+        })
+}
+
 /// Decides realizability of a problem.
 ///
 /// # Arguments
@@ -335,13 +382,21 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
         );
     };
     let atoms = problem.formula.atoms();
-    let used: Vec<crate::spec::Region> = problem
+    let full_dimensional = (0..workspace.dims()).all(|j| workspace.lo[j] < workspace.hi[j]);
+    let task = reach_task(problem).filter(|_| full_dimensional);
+    // Only a start at rest with 0 inside U lets a realizable answer stand,
+    // so only then may the proof be stamped before the procedure ends.
+    let may_stamp = problem.starts_at_rest() && zero_in_interior(&problem.input);
+    if task.is_some() && may_stamp && goals_in_sight(problem, workspace, &atoms) {
+        stats.proven_at = Some(std::time::Instant::now());
+    }
+    let regions: Option<Vec<(String, BoxRegion)>> = problem
         .regions
         .iter()
         .filter(|r| atoms.contains(&r.name))
-        .cloned()
+        .map(|r| r.shape.as_box().map(|b| (r.name.clone(), b.clone())))
         .collect();
-    let Some(regions) = named(&used) else {
+    let Some(regions) = regions else {
         return (
             Realizability::Unknown(
                 "a region of the formula is not a box; only box worlds are decided exactly".into(),
@@ -349,13 +404,9 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
             stats,
         );
     };
-    let full_dimensional = (0..workspace.dims()).all(|j| workspace.lo[j] < workspace.hi[j]);
-    let result = match reach_task(problem) {
-        Some(task) if full_dimensional => {
+    let result = match task {
+        Some(task) => {
             stats.method = Method::Reach;
-            // Only a start at rest with 0 inside U lets a realizable answer
-            // stand, so only then may the proof be stamped early.
-            let may_stamp = problem.starts_at_rest() && zero_in_interior(&problem.input);
             let world = reach::BoxWorld {
                 workspace,
                 regions: &regions,

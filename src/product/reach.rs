@@ -65,16 +65,6 @@ pub(super) fn decide(
         (Err(r), _) | (_, Err(r)) => return Ok(Realizability::Unrealizable(r)),
     };
     let obstacle_boxes: Vec<BoxRegion> = obstacles.iter().map(|(_, b)| b.clone()).collect();
-    // A goal seen from the start along a straight free segment is reachable
-    // (Y is convex); when every goal is, the answer is proven before the
-    // decomposition, which is then needed only for the witness.
-    let in_sight = |goal: &BoxRegion| {
-        intersect(goal, workspace)
-            .is_some_and(|g| segment_is_free(start, &g.center(), &obstacle_boxes))
-    };
-    if proof_may_be_stamped && recur.iter().chain(&reach).all(|(_, g)| in_sight(g)) {
-        stats.proven_at = Some(std::time::Instant::now());
-    }
     let complex = decompose(
         workspace,
         &[],
@@ -156,7 +146,7 @@ pub(super) fn decide(
 /// each box, the segment's parameter intervals on the axes, computed against
 /// the box grown by a relative 1e-9 (far beyond rounding), do not meet in
 /// [0, 1]. Conservative: a near miss counts as a hit.
-fn segment_is_free(p: &[f64], q: &[f64], boxes: &[BoxRegion]) -> bool {
+pub(super) fn segment_is_free(p: &[f64], q: &[f64], boxes: &[BoxRegion]) -> bool {
     boxes.iter().all(|b| {
         let (mut enter, mut leave) = (0.0f64, 1.0f64);
         for j in 0..p.len() {
