@@ -44,7 +44,7 @@ pub mod plan;
 pub mod product;
 pub mod record;
 pub mod report;
-pub mod scc;
+pub(crate) mod scc;
 pub mod sim;
 pub mod spec;
 pub mod syntax;

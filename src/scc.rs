@@ -29,11 +29,6 @@ impl Graph {
         self.offsets.len().saturating_sub(1)
     }
 
-    /// Whether the graph has no node.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     /// Successors of `v`.
     pub fn successors(&self, v: usize) -> &[usize] {
         &self.targets[self.offsets[v]..self.offsets[v + 1]]

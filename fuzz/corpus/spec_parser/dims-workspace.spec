@@ -1,0 +1,3 @@
+system { dims 2 order 2 input box [-1, 1]^2 }
+workspace box [-10, 10]^3
+init [0, 0]

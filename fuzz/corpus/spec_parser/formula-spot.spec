@@ -1,0 +1,6 @@
+system { dims 2  order 2  input box [-1, 1]^2  period 0.05 }
+workspace box [-10, 10]^2
+region a = box [0, 1]^2
+region b = box [2, 3]^2
+init [5, 5]
+spec (a U b) & (a R b) & (a W b) & (a M b) & (a -> b) & (a <-> b) & (a xor b) & (a ^ b) & !a | F a & G b & (a => b) & (a <=> b) & ~a

@@ -1,0 +1,3 @@
+system { dims 2 order 2 }
+workspace box [-10, 10]^2
+init [0, 0]

@@ -1,0 +1,2 @@
+system { dims 2 order 2 input box [-1, 1]^2 }
+init [0, 0]

@@ -1,0 +1,2 @@
+workspace box [-10, 10]^2
+init [0, 0]

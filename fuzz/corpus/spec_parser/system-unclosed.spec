@@ -1,0 +1,1 @@
+system { dims 2 order 2 input box [-1, 1]^2
