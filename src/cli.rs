@@ -831,8 +831,10 @@ fn verify_run(p: &Problem, path: &Path, text: &str) -> Result<i32, Failure> {
             e.column()
         ))
     })?;
-    let check = crate::verify::verify_run_report(p, &report)
-        .map_err(|m| Failure::BadInput(format!("error: {}: {m}", path.display())))?;
+    let check = crate::verify::verify_run_report(p, &report).map_err(|e| {
+        let (line, column) = row_position(text, e.row);
+        Failure::BadInput(format!("error: {}:{line}:{column}: {e}", path.display()))
+    })?;
     Ok(match check {
         crate::verify::RunCheck::Valid(c) => {
             say(&format!(
@@ -848,6 +850,39 @@ fn verify_run(p: &Problem, path: &Path, text: &str) -> Result<i32, Failure> {
             EXIT_INVALID
         }
     })
+}
+
+/// Line and column of row `k` of the `trajectory` array in a run report's
+/// text (1:1 when it cannot be found).
+fn row_position(text: &str, k: usize) -> (usize, usize) {
+    let Some(key) = text.find("\"trajectory\"") else {
+        return (1, 1);
+    };
+    let Some(open) = text[key..].find('[').map(|i| key + i) else {
+        return (1, 1);
+    };
+    let (mut depth, mut row) = (0usize, 0usize);
+    for (i, c) in text[open..].char_indices() {
+        match c {
+            '[' => {
+                depth += 1;
+                if depth == 2 {
+                    if row == k {
+                        return crate::syntax::line_column(text, open + i);
+                    }
+                    row += 1;
+                }
+            }
+            ']' => {
+                depth -= 1;
+                if depth == 0 {
+                    break;
+                }
+            }
+            _ => {}
+        }
+    }
+    (1, 1)
 }
 
 /// Writes to standard output; a closed pipe (as with `| head`) is not an error.

@@ -176,24 +176,40 @@ pub type Samples = (Vec<Vec<f64>>, Vec<Vec<f64>>);
 /// The samples of a trajectory of a problem of dimension d that starts at
 /// `init`: the inverse of [`rows`].
 ///
+/// A trajectory row that does not fit the problem.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("trajectory row {row} {what}")]
+pub struct RowError {
+    /// The row's index.
+    pub row: usize,
+    /// What is wrong with it.
+    pub what: String,
+}
+
 /// # Errors
 /// A row whose length is not `d + init.len()` or that holds a non-finite number.
-pub fn samples(rows: &[Row], init: &[f64], d: usize) -> Result<Samples, String> {
+pub fn samples(rows: &[Row], init: &[f64], d: usize) -> Result<Samples, RowError> {
     let width = d + init.len();
     let mut states = Vec::with_capacity(rows.len() + 1);
     let mut inputs = Vec::with_capacity(rows.len() + 1);
     states.push(init.to_vec());
     for (k, row) in rows.iter().enumerate() {
         if row.values.len() != width {
-            return Err(format!(
-                "trajectory row {k} has {} entries; expected {} (sec, nsec, {d} inputs, {} states)",
-                row.values.len() + 2,
-                width + 2,
-                init.len()
-            ));
+            return Err(RowError {
+                row: k,
+                what: format!(
+                    "has {} entries; expected {} (sec, nsec, {d} inputs, {} states)",
+                    row.values.len() + 2,
+                    width + 2,
+                    init.len()
+                ),
+            });
         }
         if row.values.iter().any(|v| !v.is_finite()) {
-            return Err(format!("trajectory row {k} holds a non-finite number"));
+            return Err(RowError {
+                row: k,
+                what: "holds a non-finite number".into(),
+            });
         }
         inputs.push(row.values[..d].to_vec());
         states.push(row.values[d..].to_vec());

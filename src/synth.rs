@@ -186,6 +186,18 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     let started = Instant::now();
     let polyline = plan(witness, problem.start(), &obstacles, &options.plan);
     timings.plan_ms = ms(started);
+    // The limits hold past the decision too: a proven answer stands, but no
+    // run is claimed once a limit is reached.
+    let limit_reached = |stage: &str| {
+        crate::limits::exceeded(options.decide.deadline).map(|limit| {
+            format!("{limit} was reached {stage}, so no run was made (the answer stands)")
+        })
+    };
+    if let Some(why) = limit_reached("while planning") {
+        run.failure = Some(why);
+        run.timings = timings;
+        return run;
+    }
     if problem.order > MAX_SYNTHESIS_ORDER {
         run.failure = Some(format!(
             "synthesis handles chains of order up to {MAX_SYNTHESIS_ORDER}: beyond, the discrete Riccati equation cannot be solved accurately in double precision (the answer stands)"
@@ -231,6 +243,11 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
         return run;
     }
     run.hold_steps = hold as usize;
+    if let Some(why) = limit_reached("before the simulation") {
+        run.failure = Some(why);
+        run.timings = timings;
+        return run;
+    }
     if !options.skip_simulation {
         let started = Instant::now();
         let mut sim = options.sim.clone();

@@ -30,7 +30,10 @@ const STAMP_TOLERANCE_NS: u64 = 1_000;
 /// # Errors
 /// Rows of the wrong width or with non-finite numbers: the file is not a run
 /// report of this problem's shape (bad input, not a verdict).
-pub fn verify_run_report(problem: &Problem, report: &RunReport) -> Result<RunCheck, String> {
+pub fn verify_run_report(
+    problem: &Problem,
+    report: &RunReport,
+) -> Result<RunCheck, record::RowError> {
     let mut why = Vec::new();
     let fields = &report.chainsynth;
     if report.version != RUN_REPORT_VERSION {
