@@ -157,6 +157,11 @@ struct SynthArgs {
     /// Simulated seconds instead of a number of cycles.
     #[arg(long, value_name = "SECONDS")]
     duration: Option<f64>,
+    /// Keep at least this distance from every obstacle wherever the corridor
+    /// allows (waypoints, shortcuts and blends); the summary states the
+    /// clearance achieved.
+    #[arg(long, value_name = "C", default_value_t = 0.0)]
+    clearance: f64,
 }
 
 #[derive(clap::Args)]
@@ -576,8 +581,20 @@ fn synth(args: &SynthArgs) -> Result<i32, Failure> {
             )));
         }
     }
+    if !(args.clearance.is_finite() && args.clearance >= 0.0) {
+        return Err(Failure::BadInput(format!(
+            "error: --clearance must be a non-negative distance, not {}",
+            args.clearance
+        )));
+    }
+    let defaults = crate::plan::PlanOptions::default();
     let options = crate::synth::SynthOptions {
         decide: decide_options(&args.limits)?,
+        plan: crate::plan::PlanOptions {
+            margin: defaults.margin.max(args.clearance),
+            clearance: defaults.clearance.max(args.clearance),
+            ..defaults
+        },
         sim: crate::sim::SimOptions {
             model,
             cycles: args.cycles.max(1),
@@ -803,6 +820,11 @@ fn summary(run: &crate::synth::Run) -> String {
                 "cycle time: first {first:.2} s, min {lo:.2} s, max {hi:.2} s\n"
             )),
             _ => out.push_str("cycle time: no region to visit\n"),
+        }
+        if let Some(clearance) = c.clearance {
+            out.push_str(&format!(
+                "clearance: at least {clearance:.4} from every obstacle\n"
+            ));
         }
         out.push_str(&format!(
             "verification: {} ({} violations, formula {})\n",

@@ -255,8 +255,19 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
             let held = run.hold_steps as f64 * dt;
             sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
         }
+        // Blends keep the clearance that shortcuts keep.
+        let grown: Vec<crate::geometry::BoxRegion> = obstacles
+            .iter()
+            .map(|o| {
+                let c = options.plan.clearance;
+                crate::geometry::BoxRegion::new(
+                    o.lo.iter().map(|v| v - c).collect(),
+                    o.hi.iter().map(|v| v + c).collect(),
+                )
+            })
+            .collect();
         let corner_free = |a: &[f64], b: &[f64], c: &[f64]| {
-            obstacles
+            grown
                 .iter()
                 .all(|o| crate::plan::triangle_misses_box(a, b, c, o))
         };

@@ -225,3 +225,41 @@ fn blending_past_waypoints_is_faster_and_verifies() {
         "blended {blended:.2} s, stopping {stopping:.2} s"
     );
 }
+
+/// A requested clearance keeps the run further from the obstacles, and the
+/// check states a lower bound on the distance that the samples confirm.
+#[test]
+fn a_requested_clearance_is_kept_and_reported() {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/surveillance-2d.spec"
+    ))
+    .unwrap();
+    let p = spec::parse("s", &src).unwrap();
+    let clearance = |c: f64| {
+        let mut o = SynthOptions::default();
+        o.plan.margin = o.plan.margin.max(c);
+        o.plan.clearance = o.plan.clearance.max(c);
+        let run = synthesize(&p, &o);
+        assert!(run.verified(), "{:?}", run.failure);
+        let trajectory = run.trajectory.unwrap();
+        let bound = run.check.unwrap().clearance.unwrap();
+        // The bound is below every sample's distance to every obstacle.
+        for x in &trajectory.states {
+            for o in &p.obstacles {
+                let b = o.shape.as_box().unwrap();
+                let gap: f64 = (0..2)
+                    .map(|j| (b.lo[j] - x[j]).max(x[j] - b.hi[j]).max(0.0).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                assert!(
+                    bound <= gap + 1e-12,
+                    "bound {bound} above a sample at {gap}"
+                );
+            }
+        }
+        bound
+    };
+    let (plain, kept) = (clearance(0.0), clearance(1.0));
+    assert!(kept > plain && kept > 0.1, "plain {plain}, kept {kept}");
+}

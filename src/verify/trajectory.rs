@@ -45,6 +45,12 @@ pub struct TrajectoryCheck {
     /// Shortest and longest time between consecutive such moments (the first
     /// counted from time 0).
     pub cycle_time: Option<(f64, f64)>,
+    /// A lower bound on the distance from the polyline of samples to every
+    /// box obstacle (`None` without box obstacles): each segment's points lie
+    /// within half its length of an end, and distance changes no faster than
+    /// position.
+    #[serde(default)]
+    pub clearance: Option<f64>,
 }
 
 impl TrajectoryCheck {
@@ -128,6 +134,7 @@ pub fn verify_trajectory(
             periodic: false,
             all_visited_at: vec![],
             cycle_time: None,
+            clearance: None,
         };
     }
     if let Some(first) = states.first() {
@@ -262,7 +269,49 @@ pub fn verify_trajectory(
         periodic,
         all_visited_at,
         cycle_time,
+        clearance: clearance(problem, states),
     }
+}
+
+/// Euclidean distance from a point to a closed box.
+fn box_distance(y: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
+    y.iter()
+        .enumerate()
+        .map(|(j, &v)| {
+            let gap = (lo[j] - v).max(v - hi[j]).max(0.0);
+            gap * gap
+        })
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The lower bound of [`TrajectoryCheck::clearance`].
+fn clearance(problem: &Problem, states: &[Vec<f64>]) -> Option<f64> {
+    let d = problem.dims;
+    let boxes: Vec<_> = problem
+        .obstacles
+        .iter()
+        .filter_map(|o| o.shape.as_box())
+        .collect();
+    if boxes.is_empty() || states.is_empty() {
+        return None;
+    }
+    let distance = |y: &[f64]| {
+        boxes
+            .iter()
+            .map(|b| box_distance(y, &b.lo, &b.hi))
+            .fold(f64::INFINITY, f64::min)
+    };
+    let ends: Vec<f64> = states.iter().map(|x| distance(&x[..d])).collect();
+    let mut lowest = ends[0];
+    for k in 1..states.len() {
+        let step = (0..d)
+            .map(|j| (states[k][j] - states[k - 1][j]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        lowest = lowest.min(ends[k - 1].min(ends[k]) - step / 2.0);
+    }
+    Some(lowest.max(0.0))
 }
 
 /// One step of the chain, written out as the benchmark's simulator does it.
