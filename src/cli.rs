@@ -595,6 +595,7 @@ fn synth(args: &SynthArgs) -> Result<i32, Failure> {
             clearance: defaults.clearance.max(args.clearance),
             ..defaults
         },
+        clearance: args.clearance,
         sim: crate::sim::SimOptions {
             model,
             cycles: args.cycles.max(1),

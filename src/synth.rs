@@ -31,6 +31,9 @@ pub struct SynthOptions {
     /// Whether runs may blend past waypoints where it is certified safe
     /// (otherwise they stop at every waypoint).
     pub blend: bool,
+    /// Distance blends keep from every obstacle (`--clearance`; waypoints
+    /// and shortcuts keep `plan.margin` and `plan.clearance`).
+    pub clearance: f64,
 }
 
 impl Default for SynthOptions {
@@ -42,6 +45,7 @@ impl Default for SynthOptions {
             skip_simulation: false,
             lqr_weights: (0.0, 0.0),
             blend: true,
+            clearance: 0.0,
         }
     }
 }
@@ -255,11 +259,11 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
             let held = run.hold_steps as f64 * dt;
             sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
         }
-        // Blends keep the clearance that shortcuts keep.
+        // Blends keep the clearance asked for.
         let grown: Vec<crate::geometry::BoxRegion> = obstacles
             .iter()
             .map(|o| {
-                let c = options.plan.clearance;
+                let c = options.clearance;
                 crate::geometry::BoxRegion::new(
                     o.lo.iter().map(|v| v - c).collect(),
                     o.hi.iter().map(|v| v + c).collect(),

@@ -240,6 +240,7 @@ fn a_requested_clearance_is_kept_and_reported() {
         let mut o = SynthOptions::default();
         o.plan.margin = o.plan.margin.max(c);
         o.plan.clearance = o.plan.clearance.max(c);
+        o.clearance = c;
         let run = synthesize(&p, &o);
         assert!(run.verified(), "{:?}", run.failure);
         let trajectory = run.trajectory.unwrap();
