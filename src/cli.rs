@@ -829,7 +829,11 @@ fn summary(run: &crate::synth::Run) -> String {
         }
         out.push_str(&format!(
             "verification: {} ({} violations, formula {})\n",
-            if c.passed() { "passed" } else { "FAILED" },
+            match (c.passed(), c.formula_holds, c.periodic) {
+                (true, Some(true), true) => "passed",
+                (true, _, _) => "incomplete",
+                (false, _, _) => "FAILED",
+            },
             c.violations.len(),
             match c.formula_holds {
                 Some(true) => "holds",
