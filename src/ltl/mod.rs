@@ -17,6 +17,8 @@ mod lasso;
 mod nnf;
 pub(crate) mod parse;
 
+/// The diagnostics of formulas, shared with `spec` (both parse over `syntax`).
+pub use crate::syntax::{Span, SpecError, SpecErrorKind, SpecErrors};
 pub use lasso::{Lasso, Letter};
 pub use nnf::{negation_normal_form, simplify};
 pub use parse::{

@@ -6,6 +6,8 @@ mod json;
 mod parser;
 mod printer;
 
+/// The diagnostics of spec files, shared with `ltl` (both parse over `syntax`).
+pub use crate::syntax::{Span, SpecError, SpecErrorKind, SpecErrors};
 pub use json::{from_json, to_json};
 pub use parser::parse;
 pub use printer::print;
@@ -14,7 +16,7 @@ use std::path::Path;
 
 use crate::geometry::Shape;
 use crate::ltl::{self, Formula};
-use crate::syntax::{did_you_mean, Span, SpecError, SpecErrorKind, SpecErrors};
+use crate::syntax::did_you_mean;
 
 /// A named region of the workspace.
 #[derive(Clone, Debug, PartialEq)]
