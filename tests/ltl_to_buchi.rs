@@ -69,6 +69,16 @@ proptest! {
         }
     }
 
+    /// Every formula of the form `f | !f` (always true) gets the one-state
+    /// automaton, and its Büchi automaton has one state too.
+    #[test]
+    fn always_true_formulas_get_one_state(f in formula(12)) {
+        let valid = Formula::Or(vec![f.clone(), Formula::Not(Box::new(f))]);
+        let a = translate(&valid);
+        prop_assert_eq!(a.state_count(), 1, "{}", valid);
+        prop_assert_eq!(degeneralize(&a).state_count(), 1, "{}", valid);
+    }
+
     /// Negation normal form and simplification keep the meaning.
     #[test]
     fn normal_forms_keep_meaning(f in formula(25), w in lasso()) {

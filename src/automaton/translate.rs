@@ -598,8 +598,40 @@ impl From<crate::limits::Limit> for TranslateError {
     }
 }
 
+/// Formulas up to this many nodes are checked for validity (equivalence to
+/// true) by translating their negation; beyond, the second translation could
+/// cost as much as the first.
+const VALIDITY_CHECK_NODES: usize = 64;
+
 /// [`translate`] under limits: stops with an error instead of running on.
+///
+/// A formula equivalent to true gets the one-state automaton of `true`: it is
+/// valid exactly when the automaton of its negation is empty (checked for
+/// formulas of at most 64 nodes). An unsatisfiable formula already gets the
+/// empty automaton, as states that reach no accepting cycle are removed.
+///
+/// # Errors
+/// A limit was reached.
 pub fn translate_limited(
+    formula: &Formula,
+    limits: &TranslateLimits,
+) -> Result<Automaton, TranslateError> {
+    let automaton = translate_tableau(formula, limits)?;
+    let nonempty = automaton.edges.iter().any(|out| !out.is_empty());
+    if nonempty && automaton.edge_count() > 1 && formula.size() <= VALIDITY_CHECK_NODES {
+        let negation = Formula::Not(Box::new(formula.clone()));
+        let negated = translate_tableau(&negation, limits)?;
+        if negated.edges.iter().all(|out| out.is_empty()) {
+            let mut valid = translate_tableau(&Formula::True, limits)?;
+            valid.propositions = automaton.propositions;
+            return Ok(valid);
+        }
+    }
+    Ok(automaton)
+}
+
+/// The tableau translation itself.
+fn translate_tableau(
     formula: &Formula,
     limits: &TranslateLimits,
 ) -> Result<Automaton, TranslateError> {
