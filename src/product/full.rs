@@ -30,7 +30,11 @@ pub(super) fn decide(
     };
     let automaton = match translate_limited(&problem.formula, &limits) {
         Ok(a) => a,
-        Err(e) => return Ok(Realizability::Unknown(e.to_string())),
+        Err(e) => {
+            return Ok(Realizability::Unknown(super::UnknownReason::Limit(
+                e.to_string(),
+            )))
+        }
     };
     stats.automaton_states = automaton.state_count();
     let region_boxes: Vec<BoxRegion> = regions.iter().map(|(_, b)| b.clone()).collect();

@@ -176,7 +176,30 @@ pub enum Realizability {
     /// No run does.
     Unrealizable(Refutation),
     /// Not decided; the reason says why.
-    Unknown(String),
+    Unknown(UnknownReason),
+}
+
+/// Why an answer is unknown: a limit, a world outside the exact fragment, or
+/// an internal failure (a bug), each with its sentence.
+#[derive(Clone, Debug, PartialEq)]
+pub enum UnknownReason {
+    /// A limit was reached: time, memory, cells or automaton states.
+    Limit(String),
+    /// The world is outside what is decided exactly (a region that is not a
+    /// box, a start not at rest, 0 not inside U).
+    Unsupported(String),
+    /// An internal inconsistency: a bug, reported rather than hidden.
+    Internal(String),
+}
+
+impl std::fmt::Display for UnknownReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            UnknownReason::Limit(why)
+            | UnknownReason::Unsupported(why)
+            | UnknownReason::Internal(why) => f.write_str(why),
+        }
+    }
 }
 
 /// The decision procedure that answered.
@@ -361,9 +384,9 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
     }
     let Some(workspace) = problem.workspace.as_box() else {
         return (
-            Realizability::Unknown(
+            Realizability::Unknown(UnknownReason::Unsupported(
                 "the workspace is not a box; only box worlds are decided exactly".into(),
-            ),
+            )),
             stats,
         );
     };
@@ -375,9 +398,9 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
     };
     let Some(obstacles) = named(&problem.obstacles) else {
         return (
-            Realizability::Unknown(
+            Realizability::Unknown(UnknownReason::Unsupported(
                 "an obstacle is not a box; only box worlds are decided exactly".into(),
-            ),
+            )),
             stats,
         );
     };
@@ -398,9 +421,9 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
         .collect();
     let Some(regions) = regions else {
         return (
-            Realizability::Unknown(
+            Realizability::Unknown(UnknownReason::Unsupported(
                 "a region of the formula is not a box; only box worlds are decided exactly".into(),
-            ),
+            )),
             stats,
         );
     };
@@ -424,19 +447,19 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
     };
     let verdict = match result {
         Ok(v) => v,
-        Err(e) => Realizability::Unknown(e.to_string()),
+        Err(e) => Realizability::Unknown(UnknownReason::Limit(e.to_string())),
     };
     // A realizable answer rests on tracking any polyline from rest.
     if let Realizability::Realizable(_) = &verdict {
         if !problem.starts_at_rest() {
             return (
-                Realizability::Unknown("a run exists for the path, but the system does not start at rest, so following it is not guaranteed".into()),
+                Realizability::Unknown(UnknownReason::Unsupported("a run exists for the path, but the system does not start at rest, so following it is not guaranteed".into())),
                 stats,
             );
         }
         if !zero_in_interior(&problem.input) {
             return (
-                Realizability::Unknown("a path exists, but 0 is not in the interior of the input set U, so the chain cannot be held still and steered along it".into()),
+                Realizability::Unknown(UnknownReason::Unsupported("a path exists, but 0 is not in the interior of the input set U, so the chain cannot be held still and steered along it".into())),
                 stats,
             );
         }
@@ -517,7 +540,7 @@ pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
                 )
             }
         }
-        Realizability::Unknown(why) => why.clone(),
+        Realizability::Unknown(why) => why.to_string(),
         Realizability::Unrealizable(r) => match r {
             Refutation::StartOutsideWorkspace => "the start lies outside the workspace".into(),
             Refutation::StartInObstacle { obstacle } => format!("the start lies inside {obstacle}"),

@@ -83,9 +83,9 @@ pub(super) fn decide(
         .collect();
     let Some(&start_cell) = start_cells.first() else {
         // The start is free, so some free cell has it in its closure.
-        return Ok(Realizability::Unknown(
+        return Ok(Realizability::Unknown(super::UnknownReason::Internal(
             "internal: no free cell holds the start".into(),
-        ));
+        )));
     };
     let component = component_of(&complex, &start_cells);
     if let Some(limit) = complex.limit_reached() {
@@ -136,9 +136,9 @@ pub(super) fn decide(
     match (witness, complex.limit_reached()) {
         (_, Some(limit)) => Err(limit.into()),
         (Some(w), None) => Ok(Realizability::Realizable(w)),
-        (None, None) => Ok(Realizability::Unknown(
+        (None, None) => Ok(Realizability::Unknown(super::UnknownReason::Internal(
             "internal: a visit could not be joined to the start's cell".into(),
-        )),
+        ))),
     }
 }
 
