@@ -396,8 +396,13 @@ fn check(
     let elapsed = started.elapsed();
     let reason = product::reason(&verdict, &p);
     if json {
+        let unknown = match &verdict {
+            crate::product::Realizability::Unknown(why) => Some(why.kind()),
+            _ => None,
+        };
         let value = serde_json::json!({
             "verdict": verdict.verdict(),
+            "unknown": unknown,
             "reason": reason,
             "formula": p.formula.to_string(),
             "stats": stats,

@@ -219,6 +219,9 @@ fn extreme_numbers_give_reasons_not_crashes() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(30), "{out}");
     assert!(out.contains("0 is not in the interior"), "{out}");
+    let (o, _) = check(&["check", &zero_u, "--json"]);
+    let answer: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(answer["unknown"], "unsupported", "{answer}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -192,6 +192,17 @@ pub enum UnknownReason {
     Internal(String),
 }
 
+impl UnknownReason {
+    /// `limit`, `unsupported` or `internal`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            UnknownReason::Limit(_) => "limit",
+            UnknownReason::Unsupported(_) => "unsupported",
+            UnknownReason::Internal(_) => "internal",
+        }
+    }
+}
+
 impl std::fmt::Display for UnknownReason {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         match self {
