@@ -230,68 +230,6 @@ impl Automaton {
             .collect();
         crate::scc::Graph::from_adjacency(&adjacency)
     }
-
-    /// Whether the automaton accepts the lasso word `prefix · cycle^ω`, each
-    /// letter given as the set of propositions that hold.
-    ///
-    /// Used by tests as an independent check of the translation: it explores the
-    /// product of the automaton with the word's positions directly.
-    pub fn accepts(&self, prefix: &[Vec<bool>], cycle: &[Vec<bool>]) -> bool {
-        let letters: Vec<&Vec<bool>> = prefix.iter().chain(cycle).collect();
-        let n = letters.len();
-        let loop_start = prefix.len();
-        let next_pos = |i: usize| if i + 1 < n { i + 1 } else { loop_start };
-        let node = |q: StateId, i: usize| q * n + i;
-        let count = self.state_count() * n;
-        // Explicit product graph over (state, position); edge marks kept.
-        let mut succ: Vec<Vec<(usize, Marks)>> = vec![Vec::new(); count];
-        for q in 0..self.state_count() {
-            for (i, letter) in letters.iter().enumerate() {
-                for e in &self.edges[q] {
-                    if e.guard.eval(|p| letter[p as usize]) {
-                        let mut marks = e.marks.clone();
-                        if let Some(acc) = &self.accepting_states {
-                            if acc[q] {
-                                marks.insert(0);
-                            }
-                        }
-                        succ[node(q, i)].push((node(e.target, next_pos(i)), marks));
-                    }
-                }
-            }
-        }
-        let sets = if self.accepting_states.is_some() {
-            1
-        } else {
-            self.acceptance_sets
-        };
-        let graph = crate::scc::Graph::from_adjacency(
-            &succ
-                .iter()
-                .map(|out| out.iter().map(|(w, _)| *w).collect())
-                .collect::<Vec<_>>(),
-        );
-        let start = node(self.initial, 0);
-        let reachable = crate::scc::reachable(&graph, start);
-        let components = crate::scc::tarjan(&graph, [start]);
-        let mut covered: Vec<Option<Marks>> = vec![None; components.count];
-        for v in 0..count {
-            if !reachable[v] {
-                continue;
-            }
-            for (w, marks) in &succ[v] {
-                if components.of[v] == components.of[*w] {
-                    covered[components.of[v]]
-                        .get_or_insert_with(Marks::new)
-                        .union_with(marks);
-                }
-            }
-        }
-        covered
-            .iter()
-            .flatten()
-            .any(|m| (0..sets).all(|s| m.contains(s)))
-    }
 }
 
 impl fmt::Display for Cube {

@@ -39,9 +39,75 @@ pub fn valuations(a: &Automaton, letters: &[Letter]) -> Vec<Vec<bool>> {
         .collect()
 }
 
-/// Whether the automaton accepts the lasso word.
+/// Whether the automaton accepts the lasso word, decided here apart from
+/// the library: on the product of its states with the word's positions, the
+/// Emerson-Lei fixpoint keeps the reachable nodes from which, for every
+/// acceptance set, an edge of the set can be reached and left inside the kept
+/// nodes. A state-based automaton marks the edges leaving accepting states.
 pub fn automaton_accepts(a: &Automaton, w: &Lasso) -> bool {
-    a.accepts(&valuations(a, &w.prefix), &valuations(a, &w.cycle))
+    let prefix = valuations(a, &w.prefix);
+    let cycle = valuations(a, &w.cycle);
+    let letters: Vec<&Vec<bool>> = prefix.iter().chain(&cycle).collect();
+    let n = letters.len();
+    let after = |i: usize| if i + 1 < n { i + 1 } else { prefix.len() };
+    let total = a.state_count() * n;
+    let sets = if a.accepting_states.is_some() {
+        1
+    } else {
+        a.acceptance_sets
+    };
+    let mut edges: Vec<(usize, usize, Vec<bool>)> = Vec::new();
+    for q in 0..a.state_count() {
+        for (i, letter) in letters.iter().enumerate() {
+            for e in &a.edges[q] {
+                if e.guard.eval(|p| letter[p as usize]) {
+                    let marks = (0..sets)
+                        .map(|s| match &a.accepting_states {
+                            Some(accepting) => accepting[q],
+                            None => e.marks.contains(s),
+                        })
+                        .collect();
+                    edges.push((q * n + i, e.target * n + after(i), marks));
+                }
+            }
+        }
+    }
+    let mut kept = vec![false; total];
+    kept[a.initial * n] = true;
+    let mut grew = true;
+    while grew {
+        grew = false;
+        for (v, w, _) in &edges {
+            if kept[*v] && !kept[*w] {
+                kept[*w] = true;
+                grew = true;
+            }
+        }
+    }
+    loop {
+        let mut next = kept.clone();
+        for s in 0..sets.max(1) {
+            let mut good = vec![false; total];
+            let mut grew = true;
+            while grew {
+                grew = false;
+                for (v, w, marks) in &edges {
+                    let inside = kept[*v] && kept[*w];
+                    if inside && !good[*v] && (sets == 0 || marks[s] || good[*w]) {
+                        good[*v] = true;
+                        grew = true;
+                    }
+                }
+            }
+            for (k, g) in next.iter_mut().zip(&good) {
+                *k &= *g;
+            }
+        }
+        if next == kept {
+            return kept.iter().any(|&b| b);
+        }
+        kept = next;
+    }
 }
 
 use chainsynth::ltl::Formula;
