@@ -128,17 +128,18 @@ fn stamp_errors(report: &RunReport, rows: &[record::Row], dt: f64) -> Vec<String
         return vec!["the decision_time precedes the start_time".into()];
     }
     for (k, row) in rows.iter().enumerate() {
-        let expected = decision as f64 + (k + 1) as f64 * dt * 1e9;
+        // In integer nanoseconds: a stamp since 1970 has more digits than a
+        // double holds exactly.
+        let after = ((k + 1) as f64 * dt * 1e9).round() as i128;
+        let expected = i128::from(decision) + after;
         let off = row
             .stamp
             .nanos()
-            .map_or(f64::INFINITY, |n| (n as f64 - expected).abs());
-        if off > STAMP_TOLERANCE_NS as f64 {
+            .map_or(i128::MAX, |n| (i128::from(n) - expected).abs());
+        if off > i128::from(STAMP_TOLERANCE_NS) {
             return vec![format!(
-                "row {k} is stamped [{}, {}]; the period puts it {:.0} ns after the decision",
-                row.stamp.0,
-                row.stamp.1,
-                expected - decision as f64
+                "row {k} is stamped [{}, {}]; the period puts it {after} ns after the decision",
+                row.stamp.0, row.stamp.1,
             )];
         }
     }
