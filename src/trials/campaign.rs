@@ -130,8 +130,14 @@ pub fn summary_table(controller: &str, rows: &[TrialSummary]) -> String {
         let cycle = r
             .cycle_time
             .map_or("-".to_string(), |(lo, hi)| format!("{lo:.2}/{hi:.2}"));
+        // A trial left undecided within its time has no decision time.
+        let decision = if r.decision_time.is_finite() {
+            format!("{:.6}", r.decision_time)
+        } else {
+            "-".to_string()
+        };
         out.push_str(&format!(
-            "{:>5} {:>10} {:>9} {:>4} {:>4} {:>5} {:>9} {:>12.6} {:>19} {:>12.2}\n",
+            "{:>5} {:>10} {:>9} {:>4} {:>4} {:>5} {:>9} {:>12} {:>19} {:>12.2}\n",
             r.index,
             r.realizable,
             r.satisfied,
@@ -139,15 +145,16 @@ pub fn summary_table(controller: &str, rows: &[TrialSummary]) -> String {
             r.order,
             r.goals,
             r.obstacles,
-            r.decision_time,
+            decision,
             cycle,
             r.score
         ));
     }
     let total: f64 = rows.iter().map(|r| r.score).sum();
     let failed = rows.iter().filter(|r| r.score < 0.0).count();
-    let skipped = rows.iter().filter(|r| !r.realizable).count();
-    out.push_str(&format!("{controller}: {} trials, {skipped} declared unrealizable, {failed} failed, total score {total:.2}\n", rows.len()));
+    let undecided = rows.iter().filter(|r| !r.decision_time.is_finite()).count();
+    let skipped = rows.iter().filter(|r| !r.realizable).count().saturating_sub(undecided);
+    out.push_str(&format!("{controller}: {} trials, {skipped} declared unrealizable, {undecided} undecided, {failed} failed, total score {total:.2}\n", rows.len()));
     out
 }
 
