@@ -153,7 +153,11 @@ pub fn summary_table(controller: &str, rows: &[TrialSummary]) -> String {
     let total: f64 = rows.iter().map(|r| r.score).sum();
     let failed = rows.iter().filter(|r| r.score < 0.0).count();
     let undecided = rows.iter().filter(|r| !r.decision_time.is_finite()).count();
-    let skipped = rows.iter().filter(|r| !r.realizable).count().saturating_sub(undecided);
+    let skipped = rows
+        .iter()
+        .filter(|r| !r.realizable)
+        .count()
+        .saturating_sub(undecided);
     out.push_str(&format!("{controller}: {} trials, {skipped} declared unrealizable, {undecided} undecided, {failed} failed, total score {total:.2}\n", rows.len()));
     out
 }
