@@ -34,11 +34,9 @@ fn certificates_of_labelled_instances_hold() {
 }
 
 #[test]
+#[ignore = "needs the full data set: CHAINSYNTH_SHARED=DIR cargo test -- --ignored"]
 fn certificates_of_labelled_instances_hold_on_shared_data() {
-    let Some(root) = common::shared("certificates_of_labelled_instances_hold_on_shared_data")
-    else {
-        return;
-    };
+    let root = common::shared();
     let valid = assert_certificates_hold(instances(common::labelled_in(&root, &SETS)));
     assert!(valid >= 300, "{valid} valid");
 }

@@ -38,12 +38,9 @@ fn every_realizable_benchmark_instance_verifies_in_both_models() {
 }
 
 #[test]
+#[ignore = "needs the full data set: CHAINSYNTH_SHARED=DIR cargo test -- --ignored"]
 fn every_realizable_benchmark_instance_verifies_in_both_models_on_shared_data() {
-    let Some(root) = common::shared(
-        "every_realizable_benchmark_instance_verifies_in_both_models_on_shared_data",
-    ) else {
-        return;
-    };
+    let root = common::shared();
     let instances = realizable(common::labelled_in(&root, &common::BENCHMARK_SETS));
     assert_eq!(instances.len(), 61 + 35 + 40 + 24 + 8 + 6);
     assert_all_verify(&instances);

@@ -54,11 +54,9 @@ fn every_vendored_instance_loads_and_prints_as_a_spec() {
 }
 
 #[test]
+#[ignore = "needs the full data set: CHAINSYNTH_SHARED=DIR cargo test -- --ignored"]
 fn every_instance_loads_and_prints_as_a_spec_on_shared_data() {
-    let Some(root) = common::shared("every_instance_loads_and_prints_as_a_spec_on_shared_data")
-    else {
-        return;
-    };
+    let root = common::shared();
     assert!(instances_load_and_print(&root) == 328 + 14);
 }
 

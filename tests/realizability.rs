@@ -46,10 +46,9 @@ fn labelled_instances_get_their_labels() {
 }
 
 #[test]
+#[ignore = "needs the full data set: CHAINSYNTH_SHARED=DIR cargo test -- --ignored"]
 fn labelled_instances_get_their_labels_on_shared_data() {
-    let Some(root) = common::shared("labelled_instances_get_their_labels_on_shared_data") else {
-        return;
-    };
+    let root = common::shared();
     let instances = common::labelled_in(&root, &common::BENCHMARK_SETS);
     assert_eq!(instances.len(), 328);
     assert_labels(instances);

@@ -30,15 +30,13 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// The folder holding `instances/` and `ltl/`: `$CHAINSYNTH_SHARED`, else the
-/// shared data beside the project, else the subset vendored in `tests/data`
-/// (figures from the subset are said to be so on standard error).
+/// The folder holding `instances/` and `ltl/`: the full data set named by
+/// `$CHAINSYNTH_SHARED`, else the subset vendored in `tests/data` (figures
+/// from the subset are said to be so on standard error).
 pub fn data_root() -> std::path::PathBuf {
     let manifest = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let shared = std::env::var_os("CHAINSYNTH_SHARED")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| manifest.join("../shared"));
-    if shared.join("instances").is_dir() {
+    let shared = std::env::var_os("CHAINSYNTH_SHARED").map(std::path::PathBuf::from);
+    if let Some(shared) = shared.filter(|s| s.join("instances").is_dir()) {
         shared
     } else {
         eprintln!("no shared data: benchmarking the vendored subset in tests/data");

@@ -12,23 +12,24 @@ pub fn data() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data")
 }
 
-/// The optional full data set: `$CHAINSYNTH_SHARED`, else `../shared` beside
-/// the project. `None` (with a message naming the test) when neither exists,
-/// so a clone with nothing beside it skips the tests that need it.
-pub fn shared(test: &str) -> Option<PathBuf> {
-    let candidate = match std::env::var_os("CHAINSYNTH_SHARED").filter(|d| !d.is_empty()) {
-        Some(dir) => PathBuf::from(dir),
-        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared"),
-    };
-    if candidate.join("instances").is_dir() {
-        Some(candidate)
-    } else {
-        eprintln!(
-            "skipped {test}: no shared data at {} (set CHAINSYNTH_SHARED to run it)",
-            candidate.display()
-        );
-        None
-    }
+/// Why the tests on the full data set are ignored by default.
+pub const SHARED_DATA: &str =
+    "needs the full data set: CHAINSYNTH_SHARED=DIR cargo test -- --ignored";
+
+/// The full data set named by `$CHAINSYNTH_SHARED` (a folder holding
+/// `instances/` and `ltl/`), for the tests marked `#[ignore = SHARED_DATA]`.
+/// A clone of the repository has only the subset in `tests/data`.
+pub fn shared() -> PathBuf {
+    let dir = std::env::var_os("CHAINSYNTH_SHARED")
+        .filter(|d| !d.is_empty())
+        .map(PathBuf::from)
+        .expect(SHARED_DATA);
+    assert!(
+        dir.join("instances").is_dir(),
+        "$CHAINSYNTH_SHARED={} holds no instances/",
+        dir.display()
+    );
+    dir
 }
 
 /// The letters of a lasso as valuations over the automaton's propositions.
