@@ -237,7 +237,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     } else {
         0.0
     };
-    let sample_bytes = (problem.dims * (problem.order + 1) + 6) * std::mem::size_of::<f64>();
+    let sample_bytes = crate::sim::sample_bytes(problem.dims, problem.order);
     if !(hold < crate::sim::MAX_SAMPLES as f64 && crate::limits::fits(hold as usize, sample_bytes))
     {
         run.failure = Some(format!(

@@ -338,26 +338,10 @@ fn goals_in_sight(
         .iter()
         .filter(|r| atoms.contains(&r.name))
         .all(|r| {
-            let Some(goal) = r.shape.as_box() else {
-                return false;
-            };
-            let lo: Vec<f64> = goal
-                .lo
-                .iter()
-                .zip(&workspace.lo)
-                .map(|(a, b)| a.max(*b))
-                .collect();
-            let hi: Vec<f64> = goal
-                .hi
-                .iter()
-                .zip(&workspace.hi)
-                .map(|(a, b)| a.min(*b))
-                .collect();
-            if lo.iter().zip(&hi).any(|(l, h)| l > h) {
-                return false;
-            }
-            let centre: Vec<f64> = lo.iter().zip(&hi).map(|(l, h)| l + (h - l) / 2.0).collect();
-            reach::segment_is_free(start, &centre, &obstacles)
+            r.shape
+                .as_box()
+                .and_then(|goal| reach::intersect(goal, workspace))
+                .is_some_and(|part| reach::segment_is_free(start, &part.center(), &obstacles))
         })
 }
 

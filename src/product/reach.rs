@@ -12,7 +12,7 @@ use crate::abstraction::{
 use crate::geometry::BoxRegion;
 
 /// The intersection of two closed boxes, if not empty.
-fn intersect(a: &BoxRegion, b: &BoxRegion) -> Option<BoxRegion> {
+pub(super) fn intersect(a: &BoxRegion, b: &BoxRegion) -> Option<BoxRegion> {
     let lo: Vec<f64> = a.lo.iter().zip(&b.lo).map(|(x, y)| x.max(*y)).collect();
     let hi: Vec<f64> = a.hi.iter().zip(&b.hi).map(|(x, y)| x.min(*y)).collect();
     let b = BoxRegion::new(lo, hi);

@@ -83,7 +83,7 @@ fn too_many(what: &'static str, needed: f64) -> SimError {
 }
 
 /// Bytes one sample of a chain of dimension d and order r holds.
-fn sample_bytes(d: usize, order: usize) -> usize {
+pub fn sample_bytes(d: usize, order: usize) -> usize {
     (d * order + d) * std::mem::size_of::<f64>() + 2 * std::mem::size_of::<Vec<f64>>()
 }
 
@@ -125,18 +125,32 @@ impl Piece {
         (k >= self.start).then(|| &self.s[(k - self.start).min(self.steps())])
     }
 
+    /// The fraction of the move made by step k, were it started at `start`.
+    fn fraction_from(&self, start: usize, k: usize) -> f64 {
+        if k < start {
+            0.0
+        } else {
+            self.s[(k - start).min(self.steps())][0] / self.length
+        }
+    }
+
     /// The fraction of the move made by step k.
     fn fraction(&self, k: usize) -> f64 {
-        self.state(k).map_or(0.0, |s| s[0] / self.length)
+        self.fraction_from(self.start, k)
+    }
+
+    /// The scalar input at step k, were the move started at `start`.
+    fn input_from(&self, start: usize, k: usize) -> f64 {
+        if k >= start && k - start < self.steps() {
+            self.v[k - start]
+        } else {
+            0.0
+        }
     }
 
     /// The scalar input at global step k.
     fn input(&self, k: usize) -> f64 {
-        if k >= self.start && k < self.end() {
-            self.v[k - self.start]
-        } else {
-            0.0
-        }
+        self.input_from(self.start, k)
     }
 }
 
@@ -275,12 +289,7 @@ fn segments_reference(
 fn earliest_start(pieces: &[Piece], i: usize, u: &Shape, share: f64, blending: &Blending) -> usize {
     let (prev, next) = (&pieces[i - 1], &pieces[i]);
     let no_overlap = prev.end();
-    let corner: Vec<f64> = prev
-        .from
-        .iter()
-        .zip(&prev.e)
-        .map(|(a, e)| a + e * prev.length)
-        .collect();
+    let corner = &prev.to;
     // At most two moves at once, started and ended in order.
     let mut lower = (prev.start + 1).max(no_overlap.saturating_sub(next.steps()));
     if i >= 2 {
@@ -303,20 +312,7 @@ fn earliest_start(pieces: &[Piece], i: usize, u: &Shape, share: f64, blending: &
     }
     let d = corner.len();
     let feasible = |start: usize| {
-        let later = |k: usize| {
-            if k < start {
-                0.0
-            } else {
-                next.s[(k - start).min(next.steps())][0] / next.length
-            }
-        };
-        let later_input = |k: usize| {
-            if k >= start && k - start < next.steps() {
-                next.v[k - start]
-            } else {
-                0.0
-            }
-        };
+        let later = |k: usize| next.fraction_from(start, k);
         // Within the overlap, measured from where it begins: the earlier move
         // goes from fraction f0 to 1, the later from 0 to f_end. While the
         // later has made no larger a share of its part than the earlier of
@@ -333,24 +329,23 @@ fn earliest_start(pieces: &[Piece], i: usize, u: &Shape, share: f64, blending: &
             {
                 return false;
             }
-            let (vp, vn) = (prev.input(k), later_input(k));
+            let (vp, vn) = (prev.input(k), next.input_from(start, k));
             let sum: Vec<f64> = (0..d).map(|j| prev.e[j] * vp + next.e[j] * vn).collect();
             if !within_share(u, &sum, share) {
                 return false;
             }
         }
-        // The visit: some step from the start of the move into the corner
-        // to the end of the move out of it passes through the visit box.
         let first: Vec<f64> = (0..d)
             .map(|j| prev.from[j] + prev.e[j] * prev.length * f0)
             .collect();
         let last: Vec<f64> = (0..d)
             .map(|j| corner[j] + next.e[j] * next.length * f_end)
             .collect();
-        if !(blending.corner_free)(&first, &corner, &last) {
+        if !(blending.corner_free)(&first, corner, &last) {
             return false;
         }
-        // Steps before move i - 2 ended, or after move i + 1 may start, are
+        // The visit: some step from the start of the move into the corner
+        // to the end of the overlap passes through the visit box. Steps before move i - 2 ended, or after move i + 1 may start, are
         // left out: the position formula here does not count those moves.
         let visit_from = if i >= 2 {
             prev.start.max(pieces[i - 2].end())
