@@ -868,13 +868,17 @@ fn verify_run(p: &Problem, path: &Path, text: &str) -> Result<i32, Failure> {
         Failure::BadInput(format!("error: {}:{line}:{column}: {e}", path.display()))
     })?;
     Ok(match check {
-        crate::verify::RunCheck::Valid(c) => {
+        crate::verify::RunCheck::Valid(check) => {
+            let cycles = report.chainsynth.cycle_starts.map_or(0, |c| c.len());
             say(&format!(
-                "VALID\n{} samples: no violation; the formula holds on the last of {} complete cycles\n",
+                "VALID\n{} samples: no violation; the formula holds on the last of {} complete cycles{}\n",
                 report.record.trajectory.map_or(0, |t| t.len() + 1),
-                report.chainsynth.cycle_starts.map_or(0, |c| c.len() - 1)
+                cycles.saturating_sub(1),
+                check
+                    .all_visited_at
+                    .first()
+                    .map_or(String::new(), |t| format!("; every goal visited by {t:.2} s"))
             ));
-            let _ = c;
             0
         }
         crate::verify::RunCheck::Invalid(why) => {
