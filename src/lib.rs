@@ -46,6 +46,7 @@ pub mod record;
 pub mod report;
 pub(crate) mod scc;
 pub mod sim;
+pub(crate) mod sparse;
 pub mod spec;
 pub mod syntax;
 pub mod synth;

@@ -6,11 +6,14 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use crate::abstraction::Cell;
 use crate::control::{discretize, lqr, Gain, Model};
 use crate::plan::{plan, PlanOptions, Polyline};
-use crate::product::{decide, reason, DecideOptions, DecisionStats, Realizability, Witness};
+use crate::product::{
+    decide, reason, DecideOptions, DecisionStats, Realizability, Witness, WitnessKind,
+};
 use crate::record::Stamp;
-use crate::sim::{simulate, SimOptions, Trajectory};
+use crate::sim::{motion, simulate, CorridorMoving, FreeSpace, Moving, SimOptions, Trajectory};
 use crate::spec::Problem;
 use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
 
@@ -182,6 +185,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     let Realizability::Realizable(witness) = &run.verdict else {
         return run;
     };
+    let kind = witness.kind;
     let obstacles: Vec<_> = problem
         .obstacles
         .iter()
@@ -229,24 +233,34 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
         }
     };
     // Execution began at the decision: the chain is held at rest (input 0
-    // keeps a state at rest where it is) until the plan and gain are ready,
-    // and the plan starts at the next period boundary.
-    let preparing = (timings.witness_ms + timings.plan_ms + timings.control_ms) / 1e3;
-    let hold = if problem.starts_at_rest() {
-        (preparing / dt).ceil()
-    } else {
-        0.0
+    // keeps a state at rest where it is) until a motion is ready, and the
+    // motion starts at the next period boundary. Each motion tried is part
+    // of that preparation, so the hold is counted when the motion is used.
+    let prepared_before = (timings.witness_ms + timings.plan_ms + timings.control_ms) / 1e3;
+    let preparing = Instant::now();
+    let hold_steps = |run: &mut Run| -> bool {
+        let seconds = prepared_before + preparing.elapsed().as_secs_f64();
+        let hold = if problem.starts_at_rest() {
+            (seconds / dt).ceil()
+        } else {
+            0.0
+        };
+        let sample_bytes = crate::sim::sample_bytes(problem.dims, problem.order);
+        if !(hold < crate::sim::MAX_SAMPLES as f64
+            && crate::limits::fits(hold as usize, sample_bytes))
+        {
+            run.failure = Some(format!(
+                "holding the chain while planning would take {hold} samples at a period of {dt} s, beyond the limit of {}",
+                crate::sim::MAX_SAMPLES
+            ));
+            return false;
+        }
+        run.hold_steps = hold as usize;
+        true
     };
-    let sample_bytes = crate::sim::sample_bytes(problem.dims, problem.order);
-    if !(hold < crate::sim::MAX_SAMPLES as f64 && crate::limits::fits(hold as usize, sample_bytes))
-    {
-        run.failure = Some(format!(
-            "holding the chain while planning would take {hold} samples at a period of {dt} s, beyond the limit of {}",
-            crate::sim::MAX_SAMPLES
-        ));
+    if !hold_steps(&mut run) {
         return run;
     }
-    run.hold_steps = hold as usize;
     if let Some(why) = limit_reached("before the simulation") {
         run.failure = Some(why);
         run.timings = timings;
@@ -254,12 +268,6 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     }
     if !options.skip_simulation {
         let started = Instant::now();
-        let mut sim = options.sim.clone();
-        if let Some(total) = sim.duration {
-            let held = run.hold_steps as f64 * dt;
-            sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
-        }
-        // Blends keep the clearance asked for.
         let grown: Vec<crate::geometry::BoxRegion> = obstacles
             .iter()
             .map(|o| {
@@ -270,6 +278,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
                 )
             })
             .collect();
+        // Blends keep the clearance asked for.
         let corner_free = |a: &[f64], b: &[f64], c: &[f64]| {
             grown
                 .iter()
@@ -278,20 +287,46 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
         let blending = crate::sim::Blending {
             corner_free: &corner_free,
         };
+        let same_word = same_word(problem, kind);
+        let free = free_space(problem, kind);
+        let through_corridor = CorridorMoving {
+            margin: options.clearance.max(CORRIDOR_MARGIN),
+            same_word: &same_word,
+            free: free.as_ref(),
+        };
         let stepping = match options.sim.model {
             Model::Euler => Stepping::Euler,
             Model::Zoh => Stepping::Zoh,
         };
-        let attempt = |blend: bool| {
-            let mut trajectory = simulate(
+        let attempt = |moving: &Moving, run: &mut Run| {
+            let Some(motion) = motion(
                 &polyline,
+                &problem.init,
+                &problem.input,
+                problem.order,
+                dt,
+                &options.sim,
+                moving,
+            )?
+            else {
+                return Ok(None);
+            };
+            if !hold_steps(run) {
+                return Ok(None);
+            }
+            let mut sim = options.sim.clone();
+            if let Some(total) = sim.duration {
+                let held = run.hold_steps as f64 * dt;
+                sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
+            }
+            let mut trajectory = simulate(
+                &motion,
                 &problem.init,
                 &problem.input,
                 problem.order,
                 dt,
                 &gain,
                 &sim,
-                blend.then_some(&blending),
             )?;
             hold_at_start(&mut trajectory, &problem.init, run.hold_steps);
             let verifying = Instant::now();
@@ -303,16 +338,36 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
                 stepping,
                 &trajectory.cycle_starts,
             );
-            Ok::<_, crate::sim::SimError>((trajectory, check, ms(verifying)))
+            Ok::<_, crate::sim::SimError>(Some((trajectory, check, ms(verifying))))
         };
-        // A blended run that does not verify falls back to stopping at every
-        // waypoint, which is always certified.
-        let mut attempted = attempt(options.blend);
-        if options.blend && attempted.as_ref().is_ok_and(|(_, c, _)| !c.passed()) {
-            attempted = attempt(false);
+        // A motion that keeps moving and does not verify falls back to
+        // blending, and that to stopping at every waypoint, which is always
+        // certified.
+        let tries: &[Moving] = if options.blend {
+            &[
+                Moving::Corridor(&through_corridor),
+                Moving::Blend(&blending),
+                Moving::Stop,
+            ]
+        } else {
+            &[Moving::Stop]
+        };
+        let mut attempted = Ok(None);
+        for moving in tries {
+            attempted = attempt(moving, &mut run);
+            match &attempted {
+                Ok(Some((_, check, _))) if check.passed() => break,
+                Err(_) => break,
+                _ => {}
+            }
+        }
+        if run.failure.is_some() {
+            run.timings = timings;
+            return run;
         }
         let (trajectory, check, verify_ms) = match attempted {
-            Ok(done) => done,
+            Ok(Some(done)) => done,
+            Ok(None) => unreachable!("stopping at waypoints always gives a motion"),
             Err(e) => {
                 run.failure = Some(e.to_string());
                 run.polyline = Some(polyline);
@@ -345,6 +400,57 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     run.gain = Some(gain);
     run.timings = timings;
     run
+}
+
+/// Distance a motion through the corridor keeps from the cells' open faces
+/// (at most a quarter of a cell's width): far above the solver's tolerance.
+pub const CORRIDOR_MARGIN: f64 = 1e-3;
+
+/// Whether crossing cell `b` right after cell `a` reads nothing the formula
+/// could tell from staying in `a`: always for reach-or-recur witnesses (their
+/// formulas are insensitive to inserted letters), and for the others when
+/// the two cells lie in the same formula regions.
+fn same_word(problem: &Problem, kind: WitnessKind) -> impl Fn(&Cell, &Cell) -> bool + '_ {
+    let atoms = problem.formula.atoms();
+    let regions: Vec<&crate::geometry::Shape> = problem
+        .regions
+        .iter()
+        .filter(|g| atoms.contains(&g.name))
+        .map(|g| &g.shape)
+        .collect();
+    move |a: &Cell, b: &Cell| {
+        let centre = |c: &Cell| -> Vec<f64> {
+            c.lo.iter()
+                .zip(&c.hi)
+                .map(|(l, h)| l + (h - l) / 2.0)
+                .collect()
+        };
+        let (ya, yb) = (centre(a), centre(b));
+        kind == WitnessKind::Visits || regions.iter().all(|s| s.contains(&ya) == s.contains(&yb))
+    }
+}
+
+/// The free space as boxes for a reach-or-recur witness whose workspace,
+/// obstacles and regions are all boxes.
+fn free_space(problem: &Problem, kind: WitnessKind) -> Option<FreeSpace> {
+    if kind != WitnessKind::Visits {
+        return None;
+    }
+    let boxes = |regions: &[crate::spec::Region]| -> Option<Vec<crate::geometry::BoxRegion>> {
+        regions.iter().map(|r| r.shape.as_box().cloned()).collect()
+    };
+    let atoms = problem.formula.atoms();
+    let named: Vec<crate::spec::Region> = problem
+        .regions
+        .iter()
+        .filter(|g| atoms.contains(&g.name))
+        .cloned()
+        .collect();
+    Some(FreeSpace {
+        workspace: problem.workspace.as_box()?.clone(),
+        obstacles: boxes(&problem.obstacles)?,
+        regions: boxes(&named)?,
+    })
 }
 
 /// Puts `steps` samples at rest at `init`, with input 0, before the trajectory.

@@ -15,6 +15,7 @@ mod certify;
 mod socp;
 
 pub use certify::{segment_misses_box, triangle_misses_box, SegmentCertificate};
+pub(crate) use socp::{shortest_path_in, Norm};
 
 use serde::{Deserialize, Serialize};
 
@@ -95,6 +96,33 @@ pub struct Polyline {
     /// avoided), within triangles certified to miss every obstacle.
     #[serde(default)]
     pub blend: bool,
+    /// The cells the waypoints were placed in, in order from the start, with
+    /// the cycle's first cell again at the end: the corridor a motion that
+    /// keeps moving may use instead of the polyline (see `sim`).
+    #[serde(skip)]
+    pub corridor: Corridor,
+}
+
+/// The chain of convex free cells behind a polyline: from the start's point
+/// cell through the prefix, then once round the cycle and back to its first
+/// cell. Consecutive cells meet: one lies in the closure of the other.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Corridor {
+    /// The cells in order.
+    pub cells: Vec<CorridorCell>,
+    /// Index of the cycle's first cell (the last cell is the same cell again).
+    pub cycle_start: usize,
+}
+
+/// One cell of a [`Corridor`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct CorridorCell {
+    /// The free cell.
+    pub cell: Cell,
+    /// The waypoint placed in it (before shortcuts).
+    pub point: Vec<f64>,
+    /// Whether the cell is a visit (or the start) the run must pass through.
+    pub visit: bool,
 }
 
 /// Why no certified polyline came out.
@@ -267,6 +295,17 @@ pub fn plan(
             cell: a.cell,
         })
         .collect();
+    let corridor = Corridor {
+        cells: nodes
+            .iter()
+            .map(|n| CorridorCell {
+                cell: n.cell.clone(),
+                point: n.point.clone(),
+                visit: n.visit,
+            })
+            .collect(),
+        cycle_start: split,
+    };
     let (prefix, mut certificates) =
         certify_chain(&nodes[..=split], witness.kind, obstacles, options)?;
     let (mut cycle, more) = certify_chain(&nodes[split..], witness.kind, obstacles, options)?;
@@ -278,6 +317,7 @@ pub fn plan(
         certificates,
         optimized,
         blend: witness.kind == WitnessKind::Visits,
+        corridor,
     })
 }
 

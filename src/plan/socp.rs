@@ -6,6 +6,7 @@
 //! subject to  ||w_{k+1} - w_k|| <= t_k,   lo_k <= w_k <= hi_k
 //! ```
 
+use crate::sparse::csc;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -13,9 +14,29 @@ use clarabel::solver::{
 
 use crate::geometry::BoxRegion;
 
+/// How a polyline's length is measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Norm {
+    /// Euclidean length.
+    Euclidean,
+    /// The largest coordinate difference: the time at unit speed per axis.
+    Max,
+}
+
 /// Waypoints, one per box, for the shortest polyline; `None` unless Clarabel
 /// reports `Solved` (an almost-solved answer is not trusted).
-pub(super) fn shortest_path(boxes: &[BoxRegion], max_iter: u32) -> Option<Vec<Vec<f64>>> {
+pub(crate) fn shortest_path(boxes: &[BoxRegion], max_iter: u32) -> Option<Vec<Vec<f64>>> {
+    shortest_path_in(boxes, Norm::Euclidean, None, max_iter)
+}
+
+/// [`shortest_path`] with the length measured in `norm`, and the last
+/// waypoint equal to waypoint `closed_at` when given (a closed cycle).
+pub(crate) fn shortest_path_in(
+    boxes: &[BoxRegion],
+    norm: Norm,
+    closed_at: Option<usize>,
+    max_iter: u32,
+) -> Option<Vec<Vec<f64>>> {
     let n = boxes.len();
     if n < 2 {
         return Some(boxes.iter().map(BoxRegion::center).collect());
@@ -40,6 +61,15 @@ pub(super) fn shortest_path(boxes: &[BoxRegion], max_iter: u32) -> Option<Vec<Ve
             }
         }
     }
+    if let Some(first) = closed_at.filter(|&k| k + 1 < n) {
+        for j in 0..d {
+            triplets.push((row, w(n - 1, j), 1.0));
+            triplets.push((row, w(first, j), -1.0));
+            b.push(0.0);
+            row += 1;
+            zero_rows += 1;
+        }
+    }
     let mut nonnegative_rows = 0;
     for (k, bx) in boxes.iter().enumerate() {
         for j in 0..d {
@@ -60,16 +90,36 @@ pub(super) fn shortest_path(boxes: &[BoxRegion], max_iter: u32) -> Option<Vec<Ve
     if nonnegative_rows > 0 {
         cones.push(SupportedConeT::NonnegativeConeT(nonnegative_rows));
     }
-    for k in 0..n - 1 {
-        triplets.push((row, t(k), -1.0));
-        b.push(0.0);
-        for j in 0..d {
-            triplets.push((row + 1 + j, w(k + 1, j), -1.0));
-            triplets.push((row + 1 + j, w(k, j), 1.0));
-            b.push(0.0);
+    match norm {
+        Norm::Euclidean => {
+            for k in 0..n - 1 {
+                triplets.push((row, t(k), -1.0));
+                b.push(0.0);
+                for j in 0..d {
+                    triplets.push((row + 1 + j, w(k + 1, j), -1.0));
+                    triplets.push((row + 1 + j, w(k, j), 1.0));
+                    b.push(0.0);
+                }
+                row += d + 1;
+                cones.push(SupportedConeT::SecondOrderConeT(d + 1));
+            }
         }
-        row += d + 1;
-        cones.push(SupportedConeT::SecondOrderConeT(d + 1));
+        Norm::Max => {
+            // +-(w_(k+1) - w_k)_j - t_k <= 0.
+            let first = row;
+            for k in 0..n - 1 {
+                for j in 0..d {
+                    for sign in [1.0, -1.0] {
+                        triplets.push((row, w(k + 1, j), sign));
+                        triplets.push((row, w(k, j), -sign));
+                        triplets.push((row, t(k), -1.0));
+                        b.push(0.0);
+                        row += 1;
+                    }
+                }
+            }
+            cones.push(SupportedConeT::NonnegativeConeT(row - first));
+        }
     }
     let a = csc(row, vars, &mut triplets);
     let p = CscMatrix::<f64>::zeros((vars, vars));
@@ -96,21 +146,6 @@ pub(super) fn shortest_path(boxes: &[BoxRegion], max_iter: u32) -> Option<Vec<Ve
             .map(|k| (0..d).map(|j| x[w(k, j)]).collect())
             .collect(),
     )
-}
-
-/// A compressed-sparse-column matrix from triplets (sorted here).
-fn csc(rows: usize, cols: usize, triplets: &mut [(usize, usize, f64)]) -> CscMatrix<f64> {
-    triplets.sort_by_key(|&(r, c, _)| (c, r));
-    let mut colptr = vec![0; cols + 1];
-    for &(_, c, _) in triplets.iter() {
-        colptr[c + 1] += 1;
-    }
-    for c in 0..cols {
-        colptr[c + 1] += colptr[c];
-    }
-    let rowval = triplets.iter().map(|t| t.0).collect();
-    let nzval = triplets.iter().map(|t| t.2).collect();
-    CscMatrix::new(rows, cols, colptr, rowval, nzval)
 }
 
 #[cfg(test)]

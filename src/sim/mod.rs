@@ -8,8 +8,12 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::control::{discretize, input_bound, Gain, Model, Profile};
-use crate::geometry::BoxRegion;
-use crate::geometry::Shape;
+mod corridor;
+
+pub use corridor::FreeSpace;
+
+use crate::abstraction::Cell;
+use crate::geometry::{BoxRegion, Shape};
 use crate::plan::{Polyline, Waypoint};
 
 /// Options for [`simulate`].
@@ -398,37 +402,101 @@ fn saturate(u: &mut [f64], set: &Shape) {
     }
 }
 
-/// Simulates the polyline's reference under LQR feedback from `init`.
-///
-/// # Arguments
-/// * `polyline`: the certified waypoints.
-/// * `init`: the initial state (benchmark layout).
-/// * `u`: the input set; inputs are saturated to it.
-/// * `order`, `dt`: the chain and the sample period.
-/// * `gain`: the LQR gain of one axis (for the same model and period).
-/// * `blending`: how the run may blend past waypoints (used when the
-///   polyline allows it); `None` stops at every waypoint.
+/// How a run moves between its waypoints.
+pub enum Moving<'a> {
+    /// Rest to rest along each segment of the polyline.
+    Stop,
+    /// Rest-to-rest moves overlapping past waypoints where certified.
+    Blend(&'a Blending<'a>),
+    /// Through the corridor of cells without stopping (see [`corridor`]).
+    Corridor(&'a CorridorMoving<'a>),
+}
+
+/// What a motion through the corridor needs.
+pub struct CorridorMoving<'a> {
+    /// Distance kept from the cells' open faces.
+    pub margin: f64,
+    /// Whether crossing the second cell right after the first reads nothing
+    /// the formula could tell from staying in the first.
+    pub same_word: &'a dyn Fn(&Cell, &Cell) -> bool,
+    /// The free space as boxes, for reach-or-recur witnesses: their runs may
+    /// leave the witness's cells between visits.
+    pub free: Option<&'a FreeSpace>,
+}
+
+/// The reference a run tracks: the prefix once, then the cycle forever.
+pub struct Motion {
+    prefix: Reference,
+    cycle: Reference,
+    /// Where the run rests when the cycle is empty.
+    rest: Vec<f64>,
+}
+
+impl Motion {
+    /// Seconds until the first cycle has been run once.
+    pub fn first_cycle_seconds(&self, dt: f64) -> f64 {
+        (self.prefix.states.len() + self.cycle.states.len()) as f64 * dt
+    }
+}
+
+/// The reference of a polyline, moving as asked.
 ///
 /// # Returns
-/// The sampled trajectory: the prefix once, then cycles until `cycles`
-/// complete or `duration` seconds have passed.
-#[allow(clippy::too_many_arguments)]
-pub fn simulate(
+/// `Ok(None)` when a motion through the corridor was asked for and none was
+/// found (the caller then stops at waypoints).
+///
+/// # Errors
+/// [`SimError::TooManySamples`] when a rest-to-rest move would need more
+/// samples than the limits allow.
+pub fn motion(
     polyline: &Polyline,
     init: &[f64],
     u: &Shape,
     order: usize,
     dt: f64,
-    gain: &Gain,
     options: &SimOptions,
-    blending: Option<&Blending>,
-) -> Result<Trajectory, SimError> {
-    let d = polyline.prefix[0].point.len();
+    moving: &Moving,
+) -> Result<Option<Motion>, SimError> {
     let prefix_points: Vec<&Waypoint> = polyline.prefix.iter().collect();
-    let mut cycle_points: Vec<&Waypoint> =
-        vec![prefix_points.last().expect("the prefix holds the start")];
+    let rest = prefix_points
+        .last()
+        .expect("the prefix holds the start")
+        .point
+        .clone();
+    if let Moving::Corridor(how) = moving {
+        let (Shape::Box(input), true) = (u, polyline.corridor.cells.len() >= 2) else {
+            return Ok(None);
+        };
+        let share = options.input_share;
+        let scaled = BoxRegion::new(
+            input.lo.iter().map(|v| v * share).collect(),
+            input.hi.iter().map(|v| v * share).collect(),
+        );
+        let (stages, cycle_start) =
+            corridor::stages(&polyline.corridor, how.margin, how.same_word, how.free);
+        let chain = corridor::Chain {
+            init,
+            input: &scaled,
+            order,
+            dt,
+            model: options.model,
+        };
+        return Ok(
+            corridor::corridor_reference(&stages, cycle_start, &chain).map(|(prefix, cycle)| {
+                Motion {
+                    prefix,
+                    cycle,
+                    rest,
+                }
+            }),
+        );
+    }
+    let mut cycle_points: Vec<&Waypoint> = vec![prefix_points.last().expect("not empty")];
     cycle_points.extend(polyline.cycle.iter());
-    let blending = blending.filter(|_| polyline.blend);
+    let blending = match moving {
+        Moving::Blend(b) if polyline.blend => Some(*b),
+        _ => None,
+    };
     let references =
         |blending: Option<(&Blending, f64)>| -> Result<(Reference, Reference), SimError> {
             let reference = |points: &[&Waypoint]| {
@@ -447,19 +515,55 @@ pub fn simulate(
     // Moves at the full input overlap only where their inputs do not add
     // up; at half the input each they may overlap anywhere, but each is
     // slower. The fastest of stopping and the two blends is taken.
-    let (prefix, cycle) = {
-        let mut best = references(None)?;
-        if let Some(b) = blending {
-            for fraction in [1.0, 0.5] {
-                let blended = references(Some((b, fraction)))?;
-                let steps = |r: &(Reference, Reference)| r.0.states.len() + r.1.states.len();
-                if steps(&blended) < steps(&best) {
-                    best = blended;
-                }
+    let mut best = references(None)?;
+    if let Some(b) = blending {
+        for fraction in [1.0, 0.5] {
+            let blended = references(Some((b, fraction)))?;
+            let steps = |r: &(Reference, Reference)| r.0.states.len() + r.1.states.len();
+            if steps(&blended) < steps(&best) {
+                best = blended;
             }
         }
-        best
-    };
+    }
+    let (prefix, cycle) = best;
+    Ok(Some(Motion {
+        prefix,
+        cycle,
+        rest,
+    }))
+}
+
+/// Simulates a motion under LQR feedback from `init`.
+///
+/// # Arguments
+/// * `motion`: the reference, from [`motion`].
+/// * `init`: the initial state (benchmark layout).
+/// * `u`: the input set; inputs are saturated to it.
+/// * `order`, `dt`: the chain and the sample period.
+/// * `gain`: the LQR gain of one axis (for the same model and period).
+///
+/// # Returns
+/// The sampled trajectory: the prefix once, then cycles until `cycles`
+/// complete or `duration` seconds have passed.
+///
+/// # Errors
+/// [`SimError::TooManySamples`] when the duration or cycles asked for need
+/// more samples than the limits allow.
+pub fn simulate(
+    motion: &Motion,
+    init: &[f64],
+    u: &Shape,
+    order: usize,
+    dt: f64,
+    gain: &Gain,
+    options: &SimOptions,
+) -> Result<Trajectory, SimError> {
+    let d = u.dims();
+    let Motion {
+        prefix,
+        cycle,
+        rest: rest_point,
+    } = motion;
     let total_steps = match options.duration {
         Some(seconds) => (seconds / dt).round(),
         None => {
@@ -479,7 +583,7 @@ pub fn simulate(
     let K = DMatrix::from_row_slice(1, order, &gain.k);
     let rest: Vec<f64> = {
         let mut x = vec![0.0; d * order];
-        x[..d].copy_from_slice(&prefix_points.last().expect("non-empty").point);
+        x[..d].copy_from_slice(rest_point);
         x
     };
     let reference = |k: usize| -> (&[f64], Vec<f64>) {

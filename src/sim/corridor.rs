@@ -1,0 +1,850 @@
+//! Motions that keep moving through the corridor of certified cells: a
+//! convex program (Clarabel) over the discrete input sequence.
+//!
+//! Every sample is assigned to a stage, a closed box inside one free convex
+//! cell of the corridor, in the corridor's order. Consecutive samples of one
+//! stage span a segment inside its cell (the cell is convex); consecutive
+//! samples of consecutive stages span a segment inside the union of the two
+//! cells, because one cell lies in the closure of the other. A face between
+//! two cells on opposite sides of it may be crossed without a sample on it:
+//! the samples before and after are kept within the face's extent on its
+//! open axes, so the crossing point lies in the face.
+//!
+//! With the assignment fixed, the chain is linear, cells are boxes and U is
+//! a box, so each axis is a separate linear program: inputs in U, states by
+//! the stepping model from Xinit, positions in their stage's bounds, and the
+//! cycle closed by equality of the states at its two ends. The time given to
+//! each stage starts from the rest-to-rest motion and is shrunk by bisection;
+//! whatever comes out is checked by `verify` like every run, and the caller
+//! falls back to stopping at waypoints when it does not pass.
+
+#![allow(non_snake_case)]
+
+use crate::sparse::csc;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use nalgebra::{DMatrix, DVector};
+
+use super::Reference;
+use crate::abstraction::Cell;
+use crate::control::{discretize, Model, Profile};
+use crate::geometry::BoxRegion;
+use crate::plan::Corridor;
+
+/// Where the samples of one stage lie.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Stage {
+    /// Every sample of the stage.
+    inner: BoxRegion,
+    /// Its first sample (inside `inner`).
+    entry: BoxRegion,
+    /// Its last sample (inside `inner`).
+    exit: BoxRegion,
+}
+
+/// The largest share of an open axis's width kept free on each side.
+const MAX_MARGIN_SHARE: f64 = 0.25;
+
+/// The cell's closure with open axes shrunk by `margin` (at most a quarter
+/// of their width): strictly inside the cell by far more than the solver's
+/// tolerance, point axes exact.
+fn shrunk(cell: &Cell, margin: f64) -> BoxRegion {
+    let mut lo = cell.lo.clone();
+    let mut hi = cell.hi.clone();
+    for j in 0..cell.dims() {
+        if cell.is_open(j) {
+            let m = margin.min(MAX_MARGIN_SHARE * (cell.hi[j] - cell.lo[j]));
+            lo[j] += m;
+            hi[j] -= m;
+        }
+    }
+    BoxRegion::new(lo, hi)
+}
+
+fn in_closure(inner: &Cell, outer: &Cell) -> bool {
+    (0..inner.dims()).all(|j| outer.lo[j] <= inner.lo[j] && inner.hi[j] <= outer.hi[j])
+}
+
+/// The one axis on which `face` is a point between `a` and `c`, open in
+/// both, with `a` and `c` on opposite sides; `None` otherwise.
+fn crossing_axis(a: &Cell, face: &Cell, c: &Cell) -> Option<usize> {
+    let d = face.dims();
+    let points: Vec<usize> = (0..d).filter(|&j| !face.is_open(j)).collect();
+    let [j] = points[..] else {
+        return None;
+    };
+    if !(a.is_open(j) && c.is_open(j) && in_closure(face, a) && in_closure(face, c)) {
+        return None;
+    }
+    let v = face.lo[j];
+    let opposite = (a.hi[j] == v && c.lo[j] == v) || (a.lo[j] == v && c.hi[j] == v);
+    opposite.then_some(j)
+}
+
+/// The stages of a corridor and the index of the cycle's first stage.
+///
+/// `same_word(a, b)` says whether crossing cell `b` right after cell `a`
+/// reads nothing the formula could tell from staying in `a`: then a face
+/// `b` may be crossed without a sample on it.
+pub(super) fn stages(
+    corridor: &Corridor,
+    margin: f64,
+    same_word: &dyn Fn(&Cell, &Cell) -> bool,
+    free: Option<&FreeSpace>,
+) -> (Vec<Stage>, usize) {
+    let cells = &corridor.cells;
+    let last = cells.len() - 1;
+    if let Some(grown) = free.and_then(|f| grown_stages(corridor, margin, f)) {
+        return grown;
+    }
+    let mut out: Vec<Stage> = Vec::with_capacity(cells.len());
+    let mut cycle_start = corridor.cycle_start;
+    let mut skipped = 0;
+    let mut b = 0;
+    while b <= last {
+        let here = &cells[b];
+        let box_of = |cell: &Cell| shrunk(cell, margin);
+        // The start's point stage, the cycle's ends and visits keep their samples.
+        let skippable = b >= 2
+            && b < last
+            && b != corridor.cycle_start
+            && b + 1 != corridor.cycle_start
+            && b - 1 != corridor.cycle_start
+            && !here.visit;
+        let crossing = skippable
+            .then(|| crossing_axis(&cells[b - 1].cell, &here.cell, &cells[b + 1].cell))
+            .flatten()
+            .filter(|_| {
+                same_word(&cells[b - 1].cell, &here.cell)
+                    || same_word(&cells[b + 1].cell, &here.cell)
+            });
+        if let Some(axis) = crossing {
+            // Keep the samples on each side within the face's open extents.
+            let face = box_of(&here.cell);
+            let restrict = |bx: &mut BoxRegion| {
+                for j in (0..face.dims()).filter(|&j| j != axis) {
+                    bx.lo[j] = bx.lo[j].max(face.lo[j]);
+                    bx.hi[j] = bx.hi[j].min(face.hi[j]);
+                }
+            };
+            let before = out.last_mut().expect("b >= 2");
+            restrict(&mut before.exit);
+            let next = &cells[b + 1];
+            let inner = box_of(&next.cell);
+            let mut entry = inner.clone();
+            restrict(&mut entry);
+            out.push(Stage {
+                exit: inner.clone(),
+                inner,
+                entry,
+            });
+            skipped += 1;
+            b += 2;
+            continue;
+        }
+        if b == corridor.cycle_start {
+            cycle_start = b - skipped;
+        }
+        let inner = box_of(&here.cell);
+        out.push(Stage {
+            entry: inner.clone(),
+            exit: inner.clone(),
+            inner,
+        });
+        b += 1;
+    }
+    (out, cycle_start)
+}
+
+/// Free space made of boxes, for growing stages of reach-or-recur witnesses
+/// (whose formulas see only the visits, so a run may leave the witness's
+/// cells anywhere else).
+pub struct FreeSpace {
+    /// The workspace.
+    pub workspace: BoxRegion,
+    /// The closed obstacles.
+    pub obstacles: Vec<BoxRegion>,
+    /// The formula's regions: a grown visit stays inside every one that held it.
+    pub regions: Vec<BoxRegion>,
+}
+
+fn overlaps(a: &BoxRegion, b: &BoxRegion, skip: usize) -> bool {
+    (0..a.dims()).all(|i| i == skip || (a.lo[i] <= b.hi[i] && b.lo[i] <= a.hi[i]))
+}
+
+fn intersection(a: &BoxRegion, b: &BoxRegion) -> Option<BoxRegion> {
+    let lo: Vec<f64> = a.lo.iter().zip(&b.lo).map(|(x, y)| x.max(*y)).collect();
+    let hi: Vec<f64> = a.hi.iter().zip(&b.hi).map(|(x, y)| x.min(*y)).collect();
+    lo.iter()
+        .zip(&hi)
+        .all(|(l, h)| l <= h)
+        .then(|| BoxRegion::new(lo, hi))
+}
+
+impl FreeSpace {
+    /// Whether the closed box keeps `margin` from every obstacle and lies in `limit`.
+    fn admits(&self, b: &BoxRegion, limit: &BoxRegion, margin: f64) -> bool {
+        let grown = |o: &BoxRegion| {
+            BoxRegion::new(
+                o.lo.iter().map(|v| v - margin).collect(),
+                o.hi.iter().map(|v| v + margin).collect(),
+            )
+        };
+        (0..b.dims()).all(|j| limit.lo[j] <= b.lo[j] && b.hi[j] <= limit.hi[j])
+            && self
+                .obstacles
+                .iter()
+                .all(|o| !overlaps(b, &grown(o), usize::MAX))
+    }
+
+    /// The box `seed` grown face by face as far as it stays within `limit`
+    /// and `margin` away from every obstacle (the seed must be so already).
+    fn grow(&self, seed: BoxRegion, limit: &BoxRegion, margin: f64) -> BoxRegion {
+        let mut b = seed;
+        let d = b.dims();
+        for j in 0..d {
+            // Obstacles that the box would meet if grown along axis j alone.
+            let across: Vec<&BoxRegion> = self
+                .obstacles
+                .iter()
+                .filter(|o| {
+                    (0..d).all(|i| {
+                        i == j || (o.lo[i] - margin <= b.hi[i] && b.lo[i] <= o.hi[i] + margin)
+                    })
+                })
+                .collect();
+            let up = across
+                .iter()
+                .filter(|o| o.lo[j] - margin >= b.hi[j])
+                .map(|o| o.lo[j] - margin)
+                .fold(limit.hi[j], f64::min);
+            let down = across
+                .iter()
+                .filter(|o| o.hi[j] + margin <= b.lo[j])
+                .map(|o| o.hi[j] + margin)
+                .fold(limit.lo[j], f64::max);
+            // Strictly short of the obstacle's grown face: it is closed.
+            b.hi[j] = b.hi[j].max(shy(up, b.hi[j]));
+            b.lo[j] = b.lo[j].min(-shy(-down, -b.lo[j]));
+        }
+        b
+    }
+}
+
+/// `to` moved a rounding step back towards `from`.
+fn shy(to: f64, from: f64) -> f64 {
+    if to > from {
+        to - 1e-12 * (1.0 + to.abs())
+    } else {
+        to
+    }
+}
+
+/// Stages of a reach-or-recur witness grown into free boxes: each cell's
+/// box grown as far as the free space allows (a visit within the regions
+/// that held it), repeated boxes merged, and a stage dropped where its
+/// neighbours' boxes meet. A sample in the meeting of two consecutive boxes
+/// and the next in the second span a segment inside the second. `None` when
+/// some consecutive boxes do not meet, or the start is not in the first.
+fn grown_stages(corridor: &Corridor, margin: f64, free: &FreeSpace) -> Option<(Vec<Stage>, usize)> {
+    let cells = &corridor.cells;
+    let start = &cells[0].point;
+    let mut boxes: Vec<(BoxRegion, bool)> = Vec::new();
+    let mut cycle_start = 0;
+    for (i, c) in cells.iter().enumerate() {
+        let mut limit = free.workspace.clone();
+        let centre: Vec<f64> = c
+            .cell
+            .lo
+            .iter()
+            .zip(&c.cell.hi)
+            .map(|(l, h)| l + (h - l) / 2.0)
+            .collect();
+        if c.visit {
+            for r in free.regions.iter().filter(|r| r.contains(&centre)) {
+                limit = intersection(&limit, r)?;
+            }
+        }
+        let seed = shrunk(&c.cell, margin);
+        let b = if i == 0 {
+            seed
+        } else if free.admits(&seed, &limit, margin / 2.0) {
+            free.grow(seed, &limit, margin / 2.0)
+        } else {
+            seed
+        };
+        if i == corridor.cycle_start {
+            cycle_start = boxes.len();
+        }
+        let pinned = i == 0 || c.visit || i == corridor.cycle_start || i + 1 == cells.len();
+        if boxes.last() != Some(&(b.clone(), false)) || pinned {
+            boxes.push((b, pinned));
+        }
+    }
+    // Drop a free stage whose neighbours meet.
+    let mut kept: Vec<(BoxRegion, bool)> = Vec::with_capacity(boxes.len());
+    let mut kept_cycle_start = 0;
+    for (i, stage) in boxes.into_iter().enumerate() {
+        while kept.len() >= 2 {
+            let (last, before) = (&kept[kept.len() - 1], &kept[kept.len() - 2]);
+            if last.1 || intersection(&before.0, &stage.0).is_none() {
+                break;
+            }
+            kept.pop();
+        }
+        if i == cycle_start {
+            kept_cycle_start = kept.len();
+        }
+        kept.push(stage);
+    }
+    if !kept[1].0.contains(start) {
+        return None;
+    }
+    let mut stages = Vec::with_capacity(kept.len());
+    for (i, (b, _)) in kept.iter().enumerate() {
+        let exit = match kept.get(i + 1) {
+            Some(next) => intersection(b, &next.0)?,
+            None => b.clone(),
+        };
+        stages.push(Stage {
+            inner: b.clone(),
+            entry: b.clone(),
+            exit,
+        });
+    }
+    Some((stages, kept_cycle_start))
+}
+
+/// What the program needs besides the stages.
+pub(super) struct Chain<'a> {
+    /// Initial state (benchmark layout).
+    pub init: &'a [f64],
+    /// The input box, already scaled by the share the reference may use.
+    pub input: &'a BoxRegion,
+    /// Order of the chain.
+    pub order: usize,
+    /// Sample period.
+    pub dt: f64,
+    /// Stepping model.
+    pub model: Model,
+}
+
+/// Most samples the program plans; beyond, the caller stops at waypoints.
+const MAX_PLANNED_SAMPLES: usize = 20_000;
+
+/// Bisection steps on the time scale.
+const BISECTION_STEPS: usize = 7;
+
+/// Solver iterations per program.
+const SOLVER_ITERATIONS: u32 = 60;
+
+/// The prefix and cycle references of the fastest motion found through the
+/// stages, or `None` when none was found within the limits.
+pub(super) fn corridor_reference(
+    stages: &[Stage],
+    cycle_start: usize,
+    chain: &Chain,
+) -> Option<(Reference, Reference)> {
+    if stages.len() < 2 {
+        return None;
+    }
+    let d = chain.input.dims();
+    let bound = (0..d)
+        .map(|j| chain.input.hi[j].min(-chain.input.lo[j]))
+        .fold(f64::INFINITY, f64::min);
+    if bound.is_nan() || bound <= 0.0 {
+        return None;
+    }
+    // Time shares from a polyline through the stages' exits, the shortest
+    // one: at full speed along it (r = 1), or at rest at every corner.
+    let mut exits: Vec<BoxRegion> = stages.iter().map(|s| s.exit.clone()).collect();
+    exits[0] = BoxRegion::new(chain.init[..d].to_vec(), chain.init[..d].to_vec());
+    let last = stages.len() - 1;
+    exits[last] = stages[last].inner.clone();
+    let corners = crate::plan::shortest_path_in(
+        &exits,
+        crate::plan::Norm::Max,
+        Some(cycle_start),
+        SOLVER_ITERATIONS,
+    )?;
+    let legs: Vec<f64> = corners
+        .windows(2)
+        .map(|w| chebyshev(&w[0], &w[1]))
+        .collect();
+    let single = |length: f64| {
+        Profile::within(length, bound, chain.order, chain.dt, MAX_PLANNED_SAMPLES)
+            .map_or(f64::INFINITY, |p| p.steps() as f64)
+    };
+    // Two ways to share out time: rest to rest on every leg (always
+    // feasible in the stage boxes, before shrinking), and per axis one
+    // rest-to-rest move along each run of corners in which that axis does
+    // not turn back, timed where it passes each corner, a leg taking as long
+    // as its slowest axis (no stops but where some axis turns back).
+    let per_leg: Vec<f64> = legs
+        .iter()
+        .map(|&l| if l == 0.0 { 1.0 } else { single(l) })
+        .collect();
+    let mut whole = vec![1.0f64; legs.len()];
+    for part in [0..cycle_start, cycle_start..legs.len()] {
+        for j in 0..d {
+            let steps: Vec<f64> = monotone_runs(&corners, part.clone(), j)
+                .into_iter()
+                .flat_map(|run| along_one_move(&run, bound, chain))
+                .collect();
+            for (w, s) in whole[part.clone()].iter_mut().zip(steps) {
+                *w = w.max(s);
+            }
+        }
+    }
+    let block = choose_block(stages, &corners, &per_leg, bound, chain);
+    let solve = |counts: &[usize]| solve_all(stages, cycle_start, counts, &block, chain);
+    [whole, per_leg]
+        .iter()
+        .filter_map(|weights| fastest_counts(weights, block.steps, &|c| solve(c).is_some()))
+        .min_by_key(|counts| counts.iter().sum::<usize>())
+        .and_then(|counts| solve(&counts))
+}
+
+/// The legs `part` of the corners' polyline split into runs in which axis
+/// `j` never turns back: per run, the legs' lengths along the axis.
+fn monotone_runs(corners: &[Vec<f64>], part: std::ops::Range<usize>, j: usize) -> Vec<Vec<f64>> {
+    let mut runs: Vec<Vec<f64>> = Vec::new();
+    let mut direction = 0.0;
+    for k in part {
+        let step = corners[k + 1][j] - corners[k][j];
+        let turns = step * direction < 0.0;
+        if turns || runs.is_empty() {
+            runs.push(Vec::new());
+        }
+        if step != 0.0 {
+            direction = step.signum();
+        }
+        runs.last_mut().expect("pushed").push(step.abs());
+    }
+    runs
+}
+
+/// Per leg, the steps one rest-to-rest move along all the legs in a row
+/// spends on it (at least one); per-axis lengths, each axis with `bound`.
+fn along_one_move(legs: &[f64], bound: f64, chain: &Chain) -> Vec<f64> {
+    let total: f64 = legs.iter().sum();
+    let Some(profile) = (total > 0.0)
+        .then(|| Profile::within(total, bound, chain.order, chain.dt, MAX_PLANNED_SAMPLES))
+        .flatten()
+    else {
+        return vec![1.0; legs.len()];
+    };
+    let (A, B) = discretize(chain.order, chain.dt, chain.model);
+    let mut x = DVector::<f64>::zeros(chain.order);
+    let mut reached = Vec::with_capacity(legs.len());
+    let mut travelled = 0.0;
+    let mut ends = legs.iter().scan(0.0, |sum, l| {
+        *sum += l;
+        Some(*sum)
+    });
+    let mut next_end = ends.next();
+    for k in 0..=profile.steps() {
+        while let Some(end) = next_end.filter(|&e| travelled >= e * (1.0 - 1e-12)) {
+            reached.push(k as f64);
+            next_end = ends.next();
+            let _ = end;
+        }
+        x = &A * x + &B * profile.input(k);
+        travelled = x[0];
+    }
+    while reached.len() < legs.len() {
+        reached.push(profile.steps() as f64);
+    }
+    let mut previous = 0.0;
+    reached
+        .into_iter()
+        .map(|t| {
+            let steps = (t - previous).max(1.0);
+            previous = t;
+            steps
+        })
+        .collect()
+}
+
+/// The fewest block counts found from `weights` (steps per stage): the
+/// weights scaled down by bisection from where they solve, then each stage
+/// trimmed alone as far as the others allow.
+fn fastest_counts(
+    weights: &[f64],
+    block_steps: usize,
+    feasible: &dyn Fn(&[usize]) -> bool,
+) -> Option<Vec<usize>> {
+    let scaled = |scale: f64| -> Option<Vec<usize>> {
+        // The closing stage's last block end is the cycle's first again.
+        let counts: Vec<usize> = weights
+            .iter()
+            .map(|w| (scale * w / block_steps as f64).ceil().max(1.0) as usize)
+            .collect();
+        (counts.iter().sum::<usize>() * block_steps <= MAX_PLANNED_SAMPLES).then_some(counts)
+    };
+    let (mut counts, mut high) = [1.0, 1.5, 2.5]
+        .into_iter()
+        .find_map(|scale| scaled(scale).filter(|c| feasible(c)).map(|c| (c, scale)))?;
+    let mut low = 0.0;
+    for _ in 0..BISECTION_STEPS {
+        let middle = 0.5 * (low + high);
+        match scaled(middle).filter(|c| feasible(c)) {
+            Some(found) => {
+                counts = found;
+                high = middle;
+            }
+            None => low = middle,
+        }
+    }
+    for s in 0..counts.len() {
+        for share in TRIM_SHARES {
+            let mut trial = counts.clone();
+            trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
+            if trial[s] == counts[s] || !feasible(&trial) {
+                break;
+            }
+            counts = trial;
+        }
+    }
+    Some(counts)
+}
+
+/// Shares of a stage's time tried when trimming stages one by one.
+const TRIM_SHARES: [f64; 2] = [0.5, 0.5];
+
+/// The program's samples, at most this many (block ends) when blocks are used.
+const PROGRAM_SAMPLES: f64 = 120.0;
+
+/// Blocks for the program: as long as keeps it near [`PROGRAM_SAMPLES`]
+/// samples, shortened while the margin they need would not fit in every
+/// stage; single samples when a stage has an axis of zero width (a face must
+/// be hit exactly).
+fn choose_block(
+    stages: &[Stage],
+    corners: &[Vec<f64>],
+    weights: &[f64],
+    bound: f64,
+    chain: &Chain,
+) -> Block {
+    let r = chain.order;
+    let narrowest = stages[1..]
+        .iter()
+        .flat_map(|s| [&s.inner, &s.exit])
+        .flat_map(|b| (0..b.dims()).map(|j| b.hi[j] - b.lo[j]))
+        .fold(f64::INFINITY, f64::min);
+    let total: f64 = weights.iter().sum();
+    if !(narrowest > 0.0 && total.is_finite()) {
+        return Block::single(r);
+    }
+    // Bounds on the derivatives: twice the peaks of a rest-to-rest move
+    // along the longest leg, which the program's motions rarely exceed.
+    let longest = corners
+        .windows(2)
+        .map(|w| chebyshev(&w[0], &w[1]))
+        .fold(0.0, f64::max);
+    let mut peaks = vec![0.0; r];
+    if let Some(profile) = Profile::within(longest, bound, r, chain.dt, MAX_PLANNED_SAMPLES) {
+        let (A, B) = discretize(r, chain.dt, chain.model);
+        let mut x = DVector::<f64>::zeros(r);
+        for k in 0..profile.steps() {
+            x = &A * x + &B * profile.input(k);
+            for (peak, v) in peaks.iter_mut().zip(x.iter()) {
+                *peak = f64::max(*peak, 2.0 * v.abs());
+            }
+        }
+    }
+    let mut steps = ((total / PROGRAM_SAMPLES).ceil() as usize).max(1);
+    loop {
+        let block = Block::of(steps, &peaks, bound, chain.dt);
+        if steps == 1 || 2.0 * block.margin < narrowest / 4.0 {
+            return block;
+        }
+        steps /= 2;
+    }
+}
+
+/// The largest distance along one axis: each axis has its own input bound,
+/// so that is what a move's duration depends on.
+fn chebyshev(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Inputs held for `steps` samples at a time: the program then has one
+/// sample per block, and the samples inside a block stay within `margin` of
+/// the segment between the block's ends, so the stage boxes are shrunk by it.
+///
+/// Why: within a block |p''| <= `curvature` (with |x_i| <= `state_bounds[i]`
+/// at the block's ends, i >= 2, and |u| <= the input bound), and a sequence
+/// with second differences at most dt^2 A (forward Euler: dt^2 x_2) or a
+/// function with |p''| <= A (the zero-order hold) strays at most
+/// A (M dt)^2 / 8 from its chord.
+#[derive(Clone, Debug, PartialEq)]
+struct Block {
+    steps: usize,
+    margin: f64,
+    /// Per state index, the bound kept at block ends (infinite: none).
+    state_bounds: Vec<f64>,
+}
+
+impl Block {
+    /// No blocking: every sample is in the program.
+    fn single(order: usize) -> Block {
+        Block {
+            steps: 1,
+            margin: 0.0,
+            state_bounds: vec![f64::INFINITY; order],
+        }
+    }
+
+    /// Blocks of `steps` samples, with `peaks[i]` the bounds kept on the
+    /// derivatives i >= 2 at block ends.
+    fn of(steps: usize, peaks: &[f64], bound: f64, dt: f64) -> Block {
+        let r = peaks.len();
+        if steps == 1 || r == 1 {
+            return Block {
+                steps,
+                ..Block::single(r)
+            };
+        }
+        let span = steps as f64 * dt;
+        let factorial = |n: usize| (1..=n).map(|k| k as f64).product::<f64>();
+        let curvature = (2..r)
+            .map(|i| peaks[i] * span.powi(i as i32 - 2) / factorial(i - 2))
+            .sum::<f64>()
+            + bound * span.powi(r as i32 - 2) / factorial(r - 2);
+        let mut state_bounds = vec![f64::INFINITY; r];
+        state_bounds[2..].copy_from_slice(&peaks[2..]);
+        Block {
+            steps,
+            // A little more than the bound, for rounding.
+            margin: curvature * span * span / 8.0 * (1.0 + 1e-9) + 1e-12,
+            state_bounds,
+        }
+    }
+}
+
+/// Per program sample 1..=N (block ends), the position bounds on each axis,
+/// shrunk by the block's margin; `None` when some are empty.
+fn sample_bounds(stages: &[Stage], counts: &[usize], margin: f64) -> Option<Vec<BoxRegion>> {
+    let mut out = Vec::with_capacity(counts.iter().sum());
+    for (stage, &n) in stages[1..].iter().zip(counts) {
+        for k in 0..n {
+            let mut b = stage.inner.clone();
+            for extra in [
+                (k == 0).then_some(&stage.entry),
+                (k + 1 == n).then_some(&stage.exit),
+            ]
+            .into_iter()
+            .flatten()
+            {
+                for j in 0..b.dims() {
+                    b.lo[j] = b.lo[j].max(extra.lo[j]);
+                    b.hi[j] = b.hi[j].min(extra.hi[j]);
+                }
+            }
+            for j in 0..b.dims() {
+                if margin > 0.0 {
+                    b.lo[j] += margin;
+                    b.hi[j] -= margin;
+                }
+                if b.lo[j].is_nan() || b.hi[j].is_nan() || b.lo[j] > b.hi[j] {
+                    return None;
+                }
+            }
+            out.push(b);
+        }
+    }
+    Some(out)
+}
+
+/// Solves every axis for one assignment (`counts` in blocks per stage);
+/// the references, sample by sample, when all solve.
+fn solve_all(
+    stages: &[Stage],
+    cycle_start: usize,
+    counts: &[usize],
+    block: &Block,
+    chain: &Chain,
+) -> Option<(Reference, Reference)> {
+    let bounds = sample_bounds(stages, counts, block.margin)?;
+    let n = bounds.len();
+    // The cycle's first block end: 0 when the cycle starts at the start.
+    let cycle_first = if cycle_start == 0 {
+        0
+    } else {
+        1 + counts[..cycle_start - 1].iter().sum::<usize>()
+    };
+    let d = chain.input.dims();
+    let r = chain.order;
+    let (A, B) = discretize(r, chain.dt, chain.model);
+    // One block's map: A^M and the sum of A^(M-1-l) B.
+    let (mut A_block, mut B_block) = (DMatrix::identity(r, r), DVector::zeros(r));
+    for _ in 0..block.steps {
+        B_block = &A * B_block + &B;
+        A_block = &A * A_block;
+    }
+    let mut inputs = vec![vec![0.0; d]; n * block.steps];
+    for j in 0..d {
+        let x0: Vec<f64> = (0..r).map(|i| chain.init[i * d + j]).collect();
+        let axis = AxisProgram {
+            A: &A_block,
+            B: &B_block,
+            x0: &x0,
+            lo: bounds.iter().map(|b| b.lo[j]).collect(),
+            hi: bounds.iter().map(|b| b.hi[j]).collect(),
+            u_lo: chain.input.lo[j],
+            u_hi: chain.input.hi[j],
+            state_bounds: &block.state_bounds,
+            cycle_first,
+        };
+        let u = axis.solve()?;
+        for (k, v) in u.into_iter().enumerate() {
+            let v = v.clamp(chain.input.lo[j], chain.input.hi[j]);
+            for step in &mut inputs[k * block.steps..(k + 1) * block.steps] {
+                step[j] = v;
+            }
+        }
+    }
+    // The states follow from the inputs exactly, from Xinit.
+    let mut states = Vec::with_capacity(inputs.len() + 1);
+    let mut x = chain.init.to_vec();
+    for u in &inputs {
+        states.push(x.clone());
+        let mut next = vec![0.0; d * r];
+        for j in 0..d {
+            let axis = DVector::from_iterator(r, (0..r).map(|i| x[i * d + j]));
+            let stepped = &A * axis + &B * u[j];
+            for i in 0..r {
+                next[i * d + j] = stepped[i];
+            }
+        }
+        x = next;
+    }
+    let split = cycle_first * block.steps;
+    let prefix = Reference {
+        states: states[..split].to_vec(),
+        inputs: inputs[..split].to_vec(),
+    };
+    let cycle = Reference {
+        states: states[split..].to_vec(),
+        inputs: inputs[split..].to_vec(),
+    };
+    Some((prefix, cycle))
+}
+
+/// One axis's linear program over inputs `u_0..u_(N-1)` and states
+/// `x_1..x_N`: `x_(k+1) = A x_k + B u_k`, `u_lo <= u_k <= u_hi`,
+/// `lo_k <= x_k[0] <= hi_k` (sample k + 1 in `lo[k]`),
+/// `|x_k[i]| <= state_bounds[i]`, `x_N = x_P`.
+struct AxisProgram<'a> {
+    A: &'a DMatrix<f64>,
+    B: &'a DVector<f64>,
+    x0: &'a [f64],
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    u_lo: f64,
+    u_hi: f64,
+    state_bounds: &'a [f64],
+    cycle_first: usize,
+}
+
+impl AxisProgram<'_> {
+    /// The inputs, when Clarabel reports `Solved`.
+    fn solve(&self) -> Option<Vec<f64>> {
+        let n = self.lo.len();
+        let r = self.x0.len();
+        let u = |k: usize| k;
+        // State entry i of sample k (k >= 1).
+        let x = |k: usize, i: usize| n + (k - 1) * r + i;
+        let vars = n + n * r;
+        let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
+        let mut b = Vec::new();
+        let mut row = 0;
+        // Zero cone: dynamics, the cycle's closure, positions fixed on an axis.
+        for k in 0..n {
+            for i in 0..r {
+                triplets.push((row, x(k + 1, i), 1.0));
+                triplets.push((row, u(k), -self.B[i]));
+                let mut rhs = 0.0;
+                for l in 0..r {
+                    let a = self.A[(i, l)];
+                    if a == 0.0 {
+                        continue;
+                    }
+                    if k == 0 {
+                        rhs += a * self.x0[l];
+                    } else {
+                        triplets.push((row, x(k, l), -a));
+                    }
+                }
+                b.push(rhs);
+                row += 1;
+            }
+        }
+        for i in 0..r {
+            triplets.push((row, x(n, i), 1.0));
+            if self.cycle_first == 0 {
+                b.push(self.x0[i]);
+            } else {
+                triplets.push((row, x(self.cycle_first, i), -1.0));
+                b.push(0.0);
+            }
+            row += 1;
+        }
+        for k in 0..n {
+            if self.lo[k] == self.hi[k] {
+                triplets.push((row, x(k + 1, 0), 1.0));
+                b.push(self.lo[k]);
+                row += 1;
+            }
+        }
+        let zero_rows = row;
+        for k in 0..n {
+            triplets.push((row, u(k), 1.0));
+            b.push(self.u_hi);
+            triplets.push((row + 1, u(k), -1.0));
+            b.push(-self.u_lo);
+            row += 2;
+            if self.lo[k] < self.hi[k] {
+                triplets.push((row, x(k + 1, 0), 1.0));
+                b.push(self.hi[k]);
+                triplets.push((row + 1, x(k + 1, 0), -1.0));
+                b.push(-self.lo[k]);
+                row += 2;
+            }
+            for (i, &bound) in self.state_bounds.iter().enumerate() {
+                if bound.is_finite() {
+                    triplets.push((row, x(k + 1, i), 1.0));
+                    triplets.push((row + 1, x(k + 1, i), -1.0));
+                    b.extend([bound, bound]);
+                    row += 2;
+                }
+            }
+        }
+        let cones = [
+            SupportedConeT::ZeroConeT(zero_rows),
+            SupportedConeT::NonnegativeConeT(row - zero_rows),
+        ];
+        let a = csc(row, vars, &mut triplets);
+        // A small input energy keeps the solution unique and smooth.
+        let mut p_triplets: Vec<(usize, usize, f64)> = (0..n).map(|k| (k, k, 1e-2)).collect();
+        let p = csc(vars, vars, &mut p_triplets);
+        let q = vec![0.0; vars];
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(SOLVER_ITERATIONS)
+            .build()
+            .ok()?;
+        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
+        solver.solve();
+        if solver.solution.status != SolverStatus::Solved {
+            return None;
+        }
+        let inputs = solver.solution.x[..n].to_vec();
+        inputs.iter().all(|v| v.is_finite()).then_some(inputs)
+    }
+}
