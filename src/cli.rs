@@ -162,6 +162,20 @@ struct SynthArgs {
     /// clearance achieved.
     #[arg(long, value_name = "C", default_value_t = 0.0)]
     clearance: f64,
+    /// The fastest kind of motion to try; a run that does not verify falls
+    /// back to the next kind, down to stopping at every waypoint.
+    #[arg(long, value_enum, default_value = "corridor")]
+    motion: MotionArg,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum MotionArg {
+    /// Through the corridor of free boxes without stopping.
+    Corridor,
+    /// Rest-to-rest moves overlapping past waypoints where certified.
+    Blend,
+    /// At rest at every waypoint.
+    Stop,
 }
 
 #[derive(clap::Args)]
@@ -601,6 +615,11 @@ fn synth(args: &SynthArgs) -> Result<i32, Failure> {
             ..defaults
         },
         clearance: args.clearance,
+        motion: match args.motion {
+            MotionArg::Corridor => crate::sim::MotionKind::Corridor,
+            MotionArg::Blend => crate::sim::MotionKind::Blend,
+            MotionArg::Stop => crate::sim::MotionKind::Stop,
+        },
         sim: crate::sim::SimOptions {
             model,
             cycles: args.cycles.max(1),
@@ -818,6 +837,13 @@ fn summary(run: &crate::synth::Run) -> String {
         out.push_str(&format!(
             "control: LQR residual {:.1e}, closed-loop spectral radius {:.6}\n",
             g.residual, g.spectral_radius
+        ));
+    }
+    if let Some(m) = run.motion {
+        out.push_str(&format!(
+            "motion: {}, after {:.3} s held at rest while planning\n",
+            m.describe(),
+            run.hold_steps as f64 * run.dt
         ));
     }
     if let Some(c) = &run.check {

@@ -13,7 +13,9 @@ use crate::product::{
     decide, reason, DecideOptions, DecisionStats, Realizability, Witness, WitnessKind,
 };
 use crate::record::Stamp;
-use crate::sim::{motion, simulate, CorridorMoving, FreeSpace, Moving, SimOptions, Trajectory};
+use crate::sim::{
+    motion, simulate, CorridorMoving, FreeSpace, MotionKind, Moving, SimOptions, Trajectory,
+};
 use crate::spec::Problem;
 use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
 
@@ -31,9 +33,9 @@ pub struct SynthOptions {
     pub skip_simulation: bool,
     /// LQR weights: state (Q = q I) and input (R = rho); both 1 when zero.
     pub lqr_weights: (f64, f64),
-    /// Whether runs may blend past waypoints where it is certified safe
-    /// (otherwise they stop at every waypoint).
-    pub blend: bool,
+    /// The fastest kind of motion to try; a run that does not verify falls
+    /// back to the next kind (corridor, blend, stop).
+    pub motion: MotionKind,
     /// Distance blends keep from every obstacle (`--clearance`; waypoints
     /// and shortcuts keep `plan.margin` and `plan.clearance`).
     pub clearance: f64,
@@ -47,7 +49,7 @@ impl Default for SynthOptions {
             sim: SimOptions::default(),
             skip_simulation: false,
             lqr_weights: (0.0, 0.0),
-            blend: true,
+            motion: MotionKind::Corridor,
             clearance: 0.0,
         }
     }
@@ -110,6 +112,8 @@ pub struct Run {
     /// rest (input 0) while the plan and the gain are computed; the plan
     /// starts from Xinit at the period boundary after they are ready.
     pub hold_steps: usize,
+    /// How the verified (or last tried) run moves.
+    pub motion: Option<MotionKind>,
 }
 
 impl Run {
@@ -181,6 +185,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
         start_time,
         decision_time,
         hold_steps: 0,
+        motion: None,
     };
     let Realizability::Realizable(witness) = &run.verdict else {
         return run;
@@ -290,7 +295,8 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
         let same_word = same_word(problem, kind);
         let free = free_space(problem, kind);
         let through_corridor = CorridorMoving {
-            margin: options.clearance.max(CORRIDOR_MARGIN),
+            margin: CORRIDOR_MARGIN,
+            clearance: options.clearance,
             same_word: &same_word,
             free: free.as_ref(),
         };
@@ -343,18 +349,21 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
         // A motion that keeps moving and does not verify falls back to
         // blending, and that to stopping at every waypoint, which is always
         // certified.
-        let tries: &[Moving] = if options.blend {
-            &[
-                Moving::Corridor(&through_corridor),
-                Moving::Blend(&blending),
-                Moving::Stop,
-            ]
-        } else {
-            &[Moving::Stop]
-        };
+        let all = [
+            Moving::Corridor(&through_corridor),
+            Moving::Blend(&blending),
+            Moving::Stop,
+        ];
+        let tries = &all[all
+            .iter()
+            .position(|m| m.kind() == options.motion)
+            .unwrap_or(0)..];
         let mut attempted = Ok(None);
         for moving in tries {
             attempted = attempt(moving, &mut run);
+            if matches!(attempted, Ok(Some(_))) {
+                run.motion = Some(moving.kind());
+            }
             match &attempted {
                 Ok(Some((_, check, _))) if check.passed() => break,
                 Err(_) => break,

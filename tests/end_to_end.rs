@@ -8,7 +8,7 @@ use common::chainsynth;
 
 use chainsynth::control::Model;
 use chainsynth::product::Realizability;
-use chainsynth::sim::SimOptions;
+use chainsynth::sim::{MotionKind, SimOptions};
 use chainsynth::spec::{self, Problem};
 use chainsynth::synth::{synthesize, SynthOptions};
 
@@ -190,10 +190,10 @@ fn verify_rejects_tampered_run_reports() {
 }
 
 /// Around a wall, a second-order chain blends past the corner waypoints
-/// instead of stopping at each: the first cycle is shorter than with stops,
-/// and both runs verify.
+/// instead of stopping at each, and moving through the corridor of free
+/// boxes is faster still: every run verifies and uses the motion asked for.
 #[test]
-fn blending_past_waypoints_is_faster_and_verifies() {
+fn blending_and_the_corridor_are_faster_and_verify() {
     let p = spec::parse(
         "l.spec",
         "system { dims 2 order 2 input box [-1, 1]^2 period 0.05 }
@@ -205,21 +205,24 @@ fn blending_past_waypoints_is_faster_and_verifies() {
          spec G F far & G F home",
     )
     .unwrap();
-    let first_cycle = |blend: bool| {
+    let first_cycle = |motion: MotionKind| {
         let run = synthesize(
             &p,
             &SynthOptions {
-                blend,
+                motion,
                 ..SynthOptions::default()
             },
         );
-        assert!(run.verified(), "blend {blend}: {:?}", run.failure);
+        assert!(run.verified(), "{motion:?}: {:?}", run.failure);
+        assert_eq!(run.motion, Some(motion));
         run.check.unwrap().all_visited_at[0]
     };
-    let (stopping, blended) = (first_cycle(false), first_cycle(true));
+    let stopping = first_cycle(MotionKind::Stop);
+    let blended = first_cycle(MotionKind::Blend);
+    let corridor = first_cycle(MotionKind::Corridor);
     assert!(
-        blended < 0.95 * stopping,
-        "blended {blended:.2} s, stopping {stopping:.2} s"
+        blended < 0.95 * stopping && corridor < 0.9 * blended,
+        "corridor {corridor:.2} s, blended {blended:.2} s, stopping {stopping:.2} s"
     );
 }
 

@@ -41,6 +41,7 @@ pub fn run_report(problem: &Problem, run: &Run, model: Model) -> RunReport {
     put("witness", json!(run.witness()));
     put("polyline", json!(run.polyline));
     put("gain", json!(run.gain));
+    put("motion", json!(run.motion));
     put("verification", json!(run.check));
     RunReport {
         version: record::RUN_REPORT_VERSION,

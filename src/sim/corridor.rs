@@ -90,14 +90,24 @@ fn crossing_axis(a: &Cell, face: &Cell, c: &Cell) -> Option<usize> {
 pub(super) fn stages(
     corridor: &Corridor,
     margin: f64,
+    clearance: f64,
     same_word: &dyn Fn(&Cell, &Cell) -> bool,
     free: Option<&FreeSpace>,
 ) -> (Vec<Stage>, usize) {
     let cells = &corridor.cells;
     let last = cells.len() - 1;
-    if let Some(grown) = free.and_then(|f| grown_stages(corridor, margin, f)) {
-        return grown;
+    // The clearance asked for, else what the margin keeps.
+    if let Some(free) = free {
+        let grown = [clearance, margin / 2.0]
+            .into_iter()
+            .filter(|&keep| keep >= margin / 2.0)
+            .find_map(|keep| grown_stages(corridor, margin, keep, free));
+        if let Some(grown) = grown {
+            return grown;
+        }
     }
+    // Cells know no obstacles: the clearance is kept from every open face.
+    let margin = margin.max(clearance);
     let mut out: Vec<Stage> = Vec::with_capacity(cells.len());
     let mut cycle_start = corridor.cycle_start;
     let mut skipped = 0;
@@ -198,6 +208,41 @@ impl FreeSpace {
                 .all(|o| !overlaps(b, &grown(o), usize::MAX))
     }
 
+    /// The largest part of `b` found by cutting away, obstacle by obstacle,
+    /// the side of each obstacle grown by `keep` that leaves the most.
+    fn carve(&self, mut b: BoxRegion, keep: f64) -> Option<BoxRegion> {
+        let d = b.dims();
+        for o in &self.obstacles {
+            let (lo, hi): (Vec<f64>, Vec<f64>) = (
+                o.lo.iter().map(|v| v - keep).collect(),
+                o.hi.iter().map(|v| v + keep).collect(),
+            );
+            if !(0..d).all(|i| b.lo[i] <= hi[i] && lo[i] <= b.hi[i]) {
+                continue;
+            }
+            let size = |c: &BoxRegion| {
+                (0..d)
+                    .map(|i| (c.hi[i] - c.lo[i]).max(f64::MIN_POSITIVE))
+                    .product::<f64>()
+            };
+            let mut best: Option<BoxRegion> = None;
+            for j in 0..d {
+                let mut below = b.clone();
+                below.hi[j] = shy(lo[j]);
+                let mut above = b.clone();
+                above.lo[j] = -shy(-hi[j]);
+                for part in [below, above] {
+                    let fits = part.lo[j] <= part.hi[j];
+                    if fits && best.as_ref().is_none_or(|c| size(&part) > size(c)) {
+                        best = Some(part);
+                    }
+                }
+            }
+            b = best?;
+        }
+        Some(b)
+    }
+
     /// The box `seed` grown face by face as far as it stays within `limit`
     /// and `margin` away from every obstacle (the seed must be so already).
     fn grow(&self, seed: BoxRegion, limit: &BoxRegion, margin: f64) -> BoxRegion {
@@ -225,20 +270,16 @@ impl FreeSpace {
                 .map(|o| o.hi[j] + margin)
                 .fold(limit.lo[j], f64::max);
             // Strictly short of the obstacle's grown face: it is closed.
-            b.hi[j] = b.hi[j].max(shy(up, b.hi[j]));
-            b.lo[j] = b.lo[j].min(-shy(-down, -b.lo[j]));
+            b.hi[j] = b.hi[j].max(shy(up));
+            b.lo[j] = b.lo[j].min(-shy(-down));
         }
         b
     }
 }
 
-/// `to` moved a rounding step back towards `from`.
-fn shy(to: f64, from: f64) -> f64 {
-    if to > from {
-        to - 1e-12 * (1.0 + to.abs())
-    } else {
-        to
-    }
+/// `x` moved down by a rounding step: strictly short of a closed set's face.
+fn shy(x: f64) -> f64 {
+    x - 1e-12 * (1.0 + x.abs())
 }
 
 /// Stages of a reach-or-recur witness grown into free boxes: each cell's
@@ -247,7 +288,12 @@ fn shy(to: f64, from: f64) -> f64 {
 /// neighbours' boxes meet. A sample in the meeting of two consecutive boxes
 /// and the next in the second span a segment inside the second. `None` when
 /// some consecutive boxes do not meet, or the start is not in the first.
-fn grown_stages(corridor: &Corridor, margin: f64, free: &FreeSpace) -> Option<(Vec<Stage>, usize)> {
+fn grown_stages(
+    corridor: &Corridor,
+    margin: f64,
+    keep: f64,
+    free: &FreeSpace,
+) -> Option<(Vec<Stage>, usize)> {
     let cells = &corridor.cells;
     let start = &cells[0].point;
     let mut boxes: Vec<(BoxRegion, bool)> = Vec::new();
@@ -269,10 +315,32 @@ fn grown_stages(corridor: &Corridor, margin: f64, free: &FreeSpace) -> Option<(V
         let seed = shrunk(&c.cell, margin);
         let b = if i == 0 {
             seed
-        } else if free.admits(&seed, &limit, margin / 2.0) {
-            free.grow(seed, &limit, margin / 2.0)
         } else {
-            seed
+            // The clearance where the cell leaves room for it and the box
+            // still meets the one before, else less. Until a box after the
+            // start's holds the start, boxes must (the start's own cell may
+            // come after a cell whose closure only touches it).
+            let start_held = boxes.get(1).is_some_and(|b| b.0.contains(start));
+            let joins = |b: &BoxRegion| {
+                (start_held || b.contains(start))
+                    && boxes.last().is_none_or(|p| intersection(&p.0, b).is_some())
+            };
+            let candidates: Vec<BoxRegion> = [keep, keep / 2.0, keep / 4.0, keep / 8.0]
+                .into_iter()
+                .filter(|&k| k > margin / 2.0)
+                .chain([margin / 2.0])
+                .filter_map(|k| {
+                    let carved = free.carve(seed.clone(), k)?;
+                    free.admits(&carved, &limit, k)
+                        .then(|| free.grow(carved, &limit, k))
+                })
+                .collect();
+            candidates
+                .iter()
+                .find(|b| joins(b))
+                .or(candidates.last())
+                .cloned()
+                .unwrap_or(seed)
         };
         if i == corridor.cycle_start {
             cycle_start = boxes.len();
@@ -846,5 +914,198 @@ impl AxisProgram<'_> {
         }
         let inputs = solver.solution.x[..n].to_vec();
         inputs.iter().all(|v| v.is_finite()).then_some(inputs)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn boxed(lo: &[f64], hi: &[f64]) -> BoxRegion {
+        BoxRegion::new(lo.to_vec(), hi.to_vec())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+
+        /// The block margin's claim, checked sample by sample: from any state
+        /// within the bounds at a block's start, under any constant input in
+        /// U, the samples inside the block stay within the margin of the
+        /// segment between the block's two ends, for both stepping models.
+        #[test]
+        fn samples_inside_a_block_stay_near_its_chord(
+            order in 1usize..=5,
+            steps in 1usize..=40,
+            dt in 0.005f64..0.1,
+            input in -1.0f64..=1.0,
+            start in proptest::collection::vec(-1.0f64..=1.0, 5),
+            peaks in proptest::collection::vec(0.01f64..5.0, 5),
+            zoh in any::<bool>(),
+        ) {
+            let model = if zoh { Model::Zoh } else { Model::Euler };
+            let mut bounds = peaks[..order].to_vec();
+            bounds[0] = 0.0;
+            if order > 1 {
+                bounds[1] = 0.0;
+            }
+            let block = Block::of(steps, &bounds, 1.0, dt);
+            let (A, B) = discretize(order, dt, model);
+            // Position and velocity are free; higher derivatives at their bounds' share.
+            let mut x = DVector::from_iterator(
+                order,
+                (0..order).map(|i| if i < 2 { 10.0 * start[i] } else { start[i] * bounds[i] }),
+            );
+            let mut positions = vec![x[0]];
+            for _ in 0..steps {
+                x = &A * x + &B * input;
+                positions.push(x[0]);
+            }
+            let (first, last) = (positions[0], positions[steps]);
+            for (m, p) in positions.iter().enumerate() {
+                let chord = first + (last - first) * m as f64 / steps as f64;
+                prop_assert!(
+                    (p - chord).abs() <= block.margin + 1e-9 * (1.0 + p.abs()),
+                    "order {order}, sample {m} of {steps}: off the chord by {}, margin {}",
+                    (p - chord).abs(),
+                    block.margin
+                );
+            }
+        }
+
+        /// A grown box contains its seed, keeps the distance from every
+        /// obstacle and stays in its limit, and no face can be pushed further.
+        #[test]
+        fn grown_boxes_are_free_and_maximal(
+            obstacles in proptest::collection::vec(
+                (proptest::collection::vec(-9i32..=8, 2), proptest::collection::vec(1i32..=4, 2)),
+                0..6,
+            ),
+            seed in proptest::collection::vec(-9i32..=9, 2),
+        ) {
+            let obstacles: Vec<BoxRegion> = obstacles
+                .iter()
+                .map(|(lo, size)| {
+                    let lo: Vec<f64> = lo.iter().map(|&v| v as f64).collect();
+                    let hi: Vec<f64> = lo.iter().zip(size).map(|(l, s)| l + *s as f64).collect();
+                    BoxRegion::new(lo, hi)
+                })
+                .collect();
+            let free = FreeSpace {
+                workspace: boxed(&[-10.0, -10.0], &[10.0, 10.0]),
+                obstacles,
+                regions: vec![],
+            };
+            let keep = 0.25;
+            let point: Vec<f64> = seed.iter().map(|&v| v as f64 + 0.5).collect();
+            let seed = BoxRegion::new(point.clone(), point);
+            prop_assume!(free.admits(&seed, &free.workspace, keep));
+            let grown = free.grow(seed.clone(), &free.workspace, keep);
+            prop_assert!(grown.contains(&seed.lo));
+            prop_assert!(free.admits(&grown, &free.workspace, keep));
+            for j in 0..2 {
+                for up in [true, false] {
+                    let mut pushed = grown.clone();
+                    if up {
+                        pushed.hi[j] += 1e-6;
+                    } else {
+                        pushed.lo[j] -= 1e-6;
+                    }
+                    prop_assert!(
+                        !free.admits(&pushed, &free.workspace, keep),
+                        "axis {j} ({}) could grow further: {grown:?}",
+                        if up { "up" } else { "down" }
+                    );
+                }
+            }
+        }
+
+        /// Carving keeps a part of the box that is clear of every obstacle
+        /// grown by the distance, or says there is none.
+        #[test]
+        fn carved_boxes_keep_their_distance(
+            obstacles in proptest::collection::vec(
+                (proptest::collection::vec(-5i32..=4, 2), proptest::collection::vec(1i32..=3, 2)),
+                0..5,
+            ),
+        ) {
+            let obstacles: Vec<BoxRegion> = obstacles
+                .iter()
+                .map(|(lo, size)| {
+                    let lo: Vec<f64> = lo.iter().map(|&v| v as f64).collect();
+                    let hi: Vec<f64> = lo.iter().zip(size).map(|(l, s)| l + *s as f64).collect();
+                    BoxRegion::new(lo, hi)
+                })
+                .collect();
+            let free = FreeSpace {
+                workspace: boxed(&[-10.0, -10.0], &[10.0, 10.0]),
+                obstacles,
+                regions: vec![],
+            };
+            let start = boxed(&[-6.0, -6.0], &[6.0, 6.0]);
+            if let Some(carved) = free.carve(start.clone(), 0.5) {
+                prop_assert!(free.admits(&carved, &start, 0.5), "{carved:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_program_closes_the_cycle_and_keeps_every_sample_in_its_stage() {
+        // A double integrator from rest at (0, 0) through the box
+        // [4, 5] x [-1, 1] and back round the free square.
+        let square = boxed(&[-1.0, -1.0], &[6.0, 1.0]);
+        let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
+        let stage = |b: &BoxRegion, next: Option<&BoxRegion>| Stage {
+            inner: b.clone(),
+            entry: b.clone(),
+            exit: next.map_or(b.clone(), |n| intersection(b, n).unwrap()),
+        };
+        let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
+        let stages = vec![
+            stage(&start, Some(&square)),
+            stage(&square, Some(&goal)),
+            stage(&goal, Some(&square)),
+            stage(&square, Some(&goal)),
+            stage(&goal, None),
+        ];
+        let input = boxed(&[-0.95, -0.95], &[0.95, 0.95]);
+        let init = vec![0.0; 4];
+        let chain = Chain {
+            init: &init,
+            input: &input,
+            order: 2,
+            dt: 0.05,
+            model: Model::Euler,
+        };
+        let (prefix, cycle) = corridor_reference(&stages, 2, &chain).expect("a motion");
+        let states: Vec<&Vec<f64>> = prefix.states.iter().chain(&cycle.states).collect();
+        assert!(states.iter().all(|x| square.contains(&x[..2])));
+        assert!(prefix
+            .inputs
+            .iter()
+            .chain(&cycle.inputs)
+            .all(|u| input.contains(u)));
+        // The last cycle input brings the state back to the cycle's first.
+        let (A, B) = discretize(2, 0.05, Model::Euler);
+        let last = cycle.states.last().unwrap();
+        let u = cycle.inputs.last().unwrap();
+        for j in 0..2 {
+            let x = DVector::from_vec(vec![last[j], last[2 + j]]);
+            let next = &A * x + &B * u[j];
+            let first = &cycle.states[0];
+            assert!((next[0] - first[j]).abs() < 1e-6 && (next[1] - first[2 + j]).abs() < 1e-6);
+        }
+        // Faster than stopping: a rest-to-rest move to x = 4 alone takes
+        // 2 sqrt(4 / 0.95) s.
+        let reached = prefix
+            .states
+            .iter()
+            .chain(&cycle.states)
+            .position(|x| goal.contains(&x[..2]))
+            .unwrap();
+        assert!(
+            (reached as f64) * 0.05 < 2.0 * (4.0f64 / 0.95).sqrt(),
+            "{reached}"
+        );
     }
 }

@@ -412,10 +412,46 @@ pub enum Moving<'a> {
     Corridor(&'a CorridorMoving<'a>),
 }
 
+impl Moving<'_> {
+    /// What kind of motion this asks for.
+    pub fn kind(&self) -> MotionKind {
+        match self {
+            Moving::Stop => MotionKind::Stop,
+            Moving::Blend(_) => MotionKind::Blend,
+            Moving::Corridor(_) => MotionKind::Corridor,
+        }
+    }
+}
+
+/// How a run moved, as reported.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MotionKind {
+    /// Rest to rest at every waypoint.
+    Stop,
+    /// Rest-to-rest moves overlapping past waypoints.
+    Blend,
+    /// Through the corridor without stopping.
+    Corridor,
+}
+
+impl MotionKind {
+    /// A phrase for the summary.
+    pub fn describe(self) -> &'static str {
+        match self {
+            MotionKind::Stop => "at rest at every waypoint",
+            MotionKind::Blend => "blending past waypoints where certified",
+            MotionKind::Corridor => "through the corridor of free boxes without stopping",
+        }
+    }
+}
+
 /// What a motion through the corridor needs.
 pub struct CorridorMoving<'a> {
     /// Distance kept from the cells' open faces.
     pub margin: f64,
+    /// Distance kept from obstacles where the corridor allows.
+    pub clearance: f64,
     /// Whether crossing the second cell right after the first reads nothing
     /// the formula could tell from staying in the first.
     pub same_word: &'a dyn Fn(&Cell, &Cell) -> bool,
@@ -472,8 +508,13 @@ pub fn motion(
             input.lo.iter().map(|v| v * share).collect(),
             input.hi.iter().map(|v| v * share).collect(),
         );
-        let (stages, cycle_start) =
-            corridor::stages(&polyline.corridor, how.margin, how.same_word, how.free);
+        let (stages, cycle_start) = corridor::stages(
+            &polyline.corridor,
+            how.margin,
+            how.clearance,
+            how.same_word,
+            how.free,
+        );
         let chain = corridor::Chain {
             init,
             input: &scaled,

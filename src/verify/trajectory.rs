@@ -303,15 +303,61 @@ fn clearance(problem: &Problem, states: &[Vec<f64>]) -> Option<f64> {
             .fold(f64::INFINITY, f64::min)
     };
     let ends: Vec<f64> = states.iter().map(|x| distance(&x[..d])).collect();
-    let mut lowest = ends[0];
+    let mut lowest = ends.iter().copied().fold(f64::INFINITY, f64::min);
     for k in 1..states.len() {
-        let step = (0..d)
-            .map(|j| (states[k][j] - states[k - 1][j]).powi(2))
+        let (p, q) = (&states[k - 1][..d], &states[k][..d]);
+        let step = p
+            .iter()
+            .zip(q)
+            .map(|(a, b)| (a - b).powi(2))
             .sum::<f64>()
             .sqrt();
-        lowest = lowest.min(ends[k - 1].min(ends[k]) - step / 2.0);
+        // The cheap Lipschitz bound first; the segment's own distance only
+        // where that bound is below the lowest so far.
+        if ends[k - 1].min(ends[k]) - step / 2.0 >= lowest {
+            continue;
+        }
+        for b in &boxes {
+            lowest = lowest.min(segment_box_distance(p, q, &b.lo, &b.hi));
+        }
     }
     Some(lowest.max(0.0))
+}
+
+/// A lower bound, within rounding, of the distance from the segment `p q`
+/// to a closed box: the distance along the segment is convex, so a golden
+/// section search finds its minimum, and the search's last bracket costs at
+/// most its width times the segment's length.
+fn segment_box_distance(p: &[f64], q: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
+    let at = |t: f64| {
+        let y: Vec<f64> = p.iter().zip(q).map(|(a, b)| a + t * (b - a)).collect();
+        box_distance(&y, lo, hi)
+    };
+    let length = p
+        .iter()
+        .zip(q)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (0.0f64, 1.0f64);
+    let (mut c, mut e) = (b - ratio * (b - a), a + ratio * (b - a));
+    let (mut fc, mut fe) = (at(c), at(e));
+    for _ in 0..60 {
+        if fc <= fe {
+            b = e;
+            (e, fe) = (c, fc);
+            c = b - ratio * (b - a);
+            fc = at(c);
+        } else {
+            a = c;
+            (c, fc) = (e, fe);
+            e = a + ratio * (b - a);
+            fe = at(e);
+        }
+    }
+    let best = at(0.0).min(at(1.0)).min(fc).min(fe);
+    (best - (b - a) * length).max(0.0)
 }
 
 /// One step of the chain, written out as the benchmark's simulator does it.
