@@ -297,6 +297,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
         let through_corridor = CorridorMoving {
             margin: CORRIDOR_MARGIN,
             clearance: options.clearance,
+            budget: CORRIDOR_BUDGET,
             same_word: &same_word,
             free: free.as_ref(),
         };
@@ -365,7 +366,11 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
                 run.motion = Some(moving.kind());
             }
             match &attempted {
-                Ok(Some((_, check, _))) if check.passed() => break,
+                Ok(Some((_, check, _)))
+                    if check.passed() && check.formula_holds == Some(true) && check.periodic =>
+                {
+                    break
+                }
                 Err(_) => break,
                 _ => {}
             }
@@ -414,6 +419,11 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
 /// Distance a motion through the corridor keeps from the cells' open faces
 /// (at most a quarter of a cell's width): far above the solver's tolerance.
 pub const CORRIDOR_MARGIN: f64 = 1e-3;
+
+/// Time the corridor search may spend improving a motion it has found: it
+/// is spent holding the chain at rest, so beyond this it costs more than
+/// it saves.
+pub const CORRIDOR_BUDGET: std::time::Duration = std::time::Duration::from_millis(150);
 
 /// Whether crossing cell `b` right after cell `a` reads nothing the formula
 /// could tell from staying in `a`: always for reach-or-recur witnesses (their

@@ -154,7 +154,15 @@ fn family_sizes() {
             (1, k),
             "surveillance k={k}"
         );
-        assert!(degeneralize(&a).state_count() <= k + 1);
+        let b = degeneralize(&a);
+        assert!(b.state_count() <= k + 1);
+        // Each level keeps one self-loop and one edge onwards: an edge whose
+        // guard implies another's to the same target is dropped.
+        assert!(
+            b.edge_count() <= 2 * (k + 1),
+            "surveillance k={k}: {} edges",
+            b.edge_count()
+        );
     }
     for k in [1, 5, 20] {
         let a = translate(&parse(&sequence(k)).unwrap());

@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 
 use super::translate::{renumber, useful_states};
-use super::{Automaton, Edge, Marks};
+use super::{drop_subsumed, Automaton, Edge, Marks};
 use crate::scc::tarjan;
 
 /// Converts a TGBA with k acceptance sets into an equivalent state-based Büchi
@@ -76,6 +76,7 @@ pub fn degeneralize(a: &Automaton) -> Automaton {
                 target,
             });
         }
+        drop_subsumed(&mut out);
         edges.push(out);
         i += 1;
     }

@@ -195,6 +195,57 @@ pub struct Edge {
     pub target: StateId,
 }
 
+/// Removes the edges that another edge of the same state makes redundant:
+/// same target, a guard at least as weak and at least the same marks (of
+/// equal edges the first stays). The language is unchanged: every run using
+/// a removed edge can use the one that subsumes it instead.
+pub(crate) fn drop_subsumed(out: &mut Vec<Edge>) {
+    if out.len() < 2 {
+        return;
+    }
+    let subset = |a: &Marks, b: &Marks| a.iter().all(|i| b.contains(i));
+    out.sort_by_key(|e| e.target);
+    let mut kept: Vec<Edge> = Vec::with_capacity(out.len());
+    let mut start = 0;
+    while start < out.len() {
+        let target = out[start].target;
+        let end = start
+            + out[start..]
+                .iter()
+                .take_while(|e| e.target == target)
+                .count();
+        let group = &out[start..end];
+        // A true guard with every mark of the group makes the rest redundant:
+        // the common case (a self-loop), found without comparing pairs.
+        let mut all = Marks::new();
+        for e in group {
+            all.union_with(&e.marks);
+        }
+        if let Some(top) = group
+            .iter()
+            .find(|e| e.guard.is_top() && subset(&all, &e.marks))
+        {
+            kept.push(top.clone());
+        } else {
+            for (i, e) in group.iter().enumerate() {
+                let redundant = group.iter().enumerate().any(|(j, other)| {
+                    j != i
+                        && e.guard.implies(&other.guard)
+                        && subset(&e.marks, &other.marks)
+                        && !(j > i
+                            && other.guard.implies(&e.guard)
+                            && subset(&other.marks, &e.marks))
+                });
+                if !redundant {
+                    kept.push(e.clone());
+                }
+            }
+        }
+        start = end;
+    }
+    *out = kept;
+}
+
 /// An ω-automaton over valuations of `propositions`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Automaton {

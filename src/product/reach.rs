@@ -2,7 +2,7 @@
 
 use std::collections::VecDeque;
 
-use super::route::{leg, nearest_neighbour, two_opt, Station};
+use super::route::{leg, nearest_neighbour, travel, two_opt, Station};
 use super::{
     DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness, WitnessKind,
 };
@@ -404,6 +404,9 @@ fn point_cell(p: &[f64]) -> Cell {
     }
 }
 
+/// Rounds of moving tour points within their visit boxes.
+const TOUR_REFINEMENTS: usize = 3;
+
 /// The lasso: start, the reach visits, then a short tour of the recurring visits.
 fn lasso(
     complex: &CellComplex,
@@ -418,21 +421,35 @@ fn lasso(
     let last_reach = reach_order
         .last()
         .map_or(start.to_vec(), |&k| reach_points[k].clone());
-    let recur_points: Vec<Vec<f64>> = recur.iter().map(|s| s.point.clone()).collect();
+    let mut recur_points: Vec<Vec<f64>> = recur.iter().map(|s| s.point.clone()).collect();
     let mut tour = nearest_neighbour(&last_reach, &recur_points);
     two_opt(&recur_points, &mut tour, deadline);
+    // A visit may be made anywhere in its box: move each point towards the
+    // middle of its neighbours in the tour, then improve the tour again.
+    for _ in 0..TOUR_REFINEMENTS {
+        let n = tour.len();
+        if n < 3 {
+            break;
+        }
+        for k in 0..n {
+            let (before, after) = (
+                &recur_points[tour[(k + n - 1) % n]],
+                &recur_points[tour[(k + 1) % n]],
+            );
+            let visit = &recur[tour[k]].visit;
+            let moved: Vec<f64> = (0..visit.dims())
+                .map(|j| ((before[j] + after[j]) / 2.0).clamp(visit.lo[j], visit.hi[j]))
+                .collect();
+            recur_points[tour[k]] = moved;
+        }
+        two_opt(&recur_points, &mut tour, deadline);
+    }
     // Every goal is first seen once the tour has run all but its closing
     // leg: start it (in either direction) where the way from the prefix's
     // end plus the tour without that leg is shortest.
     let n = tour.len();
     if n > 1 {
-        let distance = |a: &[f64], b: &[f64]| {
-            a.iter()
-                .zip(b)
-                .map(|(x, y)| (x - y) * (x - y))
-                .sum::<f64>()
-                .sqrt()
-        };
+        let distance = travel;
         let p = |k: usize| recur_points[tour[k % n]].as_slice();
         let total: f64 = (0..n).map(|k| distance(p(k), p(k + 1))).sum();
         let mut best = (f64::INFINITY, 0, false);

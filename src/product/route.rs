@@ -24,6 +24,15 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
         .sqrt()
 }
 
+/// The time between two points at unit speed on every axis: each axis has
+/// its own input bound, so tours are measured by the largest axis distance.
+pub(super) fn travel(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
 #[derive(PartialEq)]
 struct Entry {
     estimate: f64,
@@ -107,9 +116,7 @@ pub(super) fn nearest_neighbour(origin: &[f64], points: &[Vec<f64>]) -> Vec<usiz
         let (k, _) = left
             .iter()
             .enumerate()
-            .min_by(|a, b| {
-                distance(&here, &points[*a.1]).total_cmp(&distance(&here, &points[*b.1]))
-            })
+            .min_by(|a, b| travel(&here, &points[*a.1]).total_cmp(&travel(&here, &points[*b.1])))
             .expect("left is not empty");
         let next = left.remove(k);
         here = points[next].clone();
@@ -146,7 +153,7 @@ pub(super) fn two_opt(
                 if e == a {
                     continue;
                 }
-                let d = |x: usize, y: usize| distance(&points[tour[x]], &points[tour[y]]);
+                let d = |x: usize, y: usize| travel(&points[tour[x]], &points[tour[y]]);
                 if d(a, c) + d(b, e) < d(a, b) + d(c, e) - 1e-12 {
                     tour[b..=c].reverse();
                     improved = true;

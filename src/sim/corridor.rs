@@ -396,6 +396,8 @@ pub(super) struct Chain<'a> {
     pub dt: f64,
     /// Stepping model.
     pub model: Model,
+    /// When to stop improving and keep the best motion found so far.
+    pub deadline: std::time::Instant,
 }
 
 /// Most samples the program plans; beyond, the caller stops at waypoints.
@@ -469,7 +471,7 @@ pub(super) fn corridor_reference(
     let solve = |counts: &[usize]| solve_all(stages, cycle_start, counts, &block, chain);
     [whole, per_leg]
         .iter()
-        .filter_map(|weights| fastest_counts(weights, block.steps, &|c| solve(c).is_some()))
+        .filter_map(|weights| fastest_counts(weights, chain.deadline, &|c| solve(c).is_some()))
         .min_by_key(|counts| counts.iter().sum::<usize>())
         .and_then(|counts| solve(&counts))
 }
@@ -540,22 +542,26 @@ fn along_one_move(legs: &[f64], bound: f64, chain: &Chain) -> Vec<f64> {
 /// trimmed alone as far as the others allow.
 fn fastest_counts(
     weights: &[f64],
-    block_steps: usize,
+    deadline: std::time::Instant,
     feasible: &dyn Fn(&[usize]) -> bool,
 ) -> Option<Vec<usize>> {
     let scaled = |scale: f64| -> Option<Vec<usize>> {
         // The closing stage's last block end is the cycle's first again.
         let counts: Vec<usize> = weights
             .iter()
-            .map(|w| (scale * w / block_steps as f64).ceil().max(1.0) as usize)
+            .map(|w| (scale * w).ceil().max(1.0) as usize)
             .collect();
-        (counts.iter().sum::<usize>() * block_steps <= MAX_PLANNED_SAMPLES).then_some(counts)
+        (counts.iter().sum::<usize>() <= MAX_PLANNED_SAMPLES).then_some(counts)
     };
     let (mut counts, mut high) = [1.0, 1.5, 2.5]
         .into_iter()
         .find_map(|scale| scaled(scale).filter(|c| feasible(c)).map(|c| (c, scale)))?;
     let mut low = 0.0;
+    let late = || std::time::Instant::now() > deadline;
     for _ in 0..BISECTION_STEPS {
+        if late() {
+            return Some(counts);
+        }
         let middle = 0.5 * (low + high);
         match scaled(middle).filter(|c| feasible(c)) {
             Some(found) => {
@@ -567,6 +573,9 @@ fn fastest_counts(
     }
     for s in 0..counts.len() {
         for share in TRIM_SHARES {
+            if late() {
+                return Some(counts);
+            }
             let mut trial = counts.clone();
             trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
             if trial[s] == counts[s] || !feasible(&trial) {
@@ -695,42 +704,59 @@ impl Block {
     }
 }
 
-/// Per program sample 1..=N (block ends), the position bounds on each axis,
-/// shrunk by the block's margin; `None` when some are empty.
-fn sample_bounds(stages: &[Stage], counts: &[usize], margin: f64) -> Option<Vec<BoxRegion>> {
-    let mut out = Vec::with_capacity(counts.iter().sum());
-    for (stage, &n) in stages[1..].iter().zip(counts) {
-        for k in 0..n {
-            let mut b = stage.inner.clone();
-            for extra in [
-                (k == 0).then_some(&stage.entry),
-                (k + 1 == n).then_some(&stage.exit),
-            ]
+/// The blocks of an assignment: per stage, its steps cut into blocks of at
+/// most `longest` steps (the last one shorter), as (stage, steps).
+fn blocks(counts: &[usize], longest: usize) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    for (s, &n) in counts.iter().enumerate() {
+        let mut left = n.max(1);
+        while left > 0 {
+            let len = left.min(longest);
+            out.push((s + 1, len));
+            left -= len;
+        }
+    }
+    out
+}
+
+/// Per block end (program sample 1..=N), the position bounds on each axis,
+/// shrunk by the block margin; `None` when some are empty.
+fn sample_bounds(
+    stages: &[Stage],
+    blocks: &[(usize, usize)],
+    margin: f64,
+) -> Option<Vec<BoxRegion>> {
+    let mut out = Vec::with_capacity(blocks.len());
+    for (k, &(s, _)) in blocks.iter().enumerate() {
+        let stage = &stages[s];
+        let first = k == 0 || blocks[k - 1].0 != s;
+        let last = blocks.get(k + 1).is_none_or(|next| next.0 != s);
+        let mut b = stage.inner.clone();
+        for extra in [first.then_some(&stage.entry), last.then_some(&stage.exit)]
             .into_iter()
             .flatten()
-            {
-                for j in 0..b.dims() {
-                    b.lo[j] = b.lo[j].max(extra.lo[j]);
-                    b.hi[j] = b.hi[j].min(extra.hi[j]);
-                }
-            }
+        {
             for j in 0..b.dims() {
-                if margin > 0.0 {
-                    b.lo[j] += margin;
-                    b.hi[j] -= margin;
-                }
-                if b.lo[j].is_nan() || b.hi[j].is_nan() || b.lo[j] > b.hi[j] {
-                    return None;
-                }
+                b.lo[j] = b.lo[j].max(extra.lo[j]);
+                b.hi[j] = b.hi[j].min(extra.hi[j]);
             }
-            out.push(b);
         }
+        for j in 0..b.dims() {
+            if margin > 0.0 {
+                b.lo[j] += margin;
+                b.hi[j] -= margin;
+            }
+            if b.lo[j].is_nan() || b.hi[j].is_nan() || b.lo[j] > b.hi[j] {
+                return None;
+            }
+        }
+        out.push(b);
     }
     Some(out)
 }
 
-/// Solves every axis for one assignment (`counts` in blocks per stage);
-/// the references, sample by sample, when all solve.
+/// Solves every axis for one assignment (`counts`: steps per stage after
+/// the start's); the references, sample by sample, when all solve.
 fn solve_all(
     stages: &[Stage],
     cycle_start: usize,
@@ -738,29 +764,29 @@ fn solve_all(
     block: &Block,
     chain: &Chain,
 ) -> Option<(Reference, Reference)> {
-    let bounds = sample_bounds(stages, counts, block.margin)?;
-    let n = bounds.len();
+    let blocks = blocks(counts, block.steps);
+    let bounds = sample_bounds(stages, &blocks, block.margin)?;
     // The cycle's first block end: 0 when the cycle starts at the start.
-    let cycle_first = if cycle_start == 0 {
-        0
-    } else {
-        1 + counts[..cycle_start - 1].iter().sum::<usize>()
-    };
+    let cycle_first = blocks.iter().take_while(|b| b.0 < cycle_start).count();
+    let cycle_first = if cycle_start == 0 { 0 } else { cycle_first + 1 };
     let d = chain.input.dims();
     let r = chain.order;
     let (A, B) = discretize(r, chain.dt, chain.model);
-    // One block's map: A^M and the sum of A^(M-1-l) B.
-    let (mut A_block, mut B_block) = (DMatrix::identity(r, r), DVector::zeros(r));
-    for _ in 0..block.steps {
-        B_block = &A * B_block + &B;
-        A_block = &A * A_block;
+    // Per block length m: A^m and the sum of A^(m-1-l) B.
+    let mut maps = vec![(DMatrix::identity(r, r), DVector::zeros(r))];
+    for m in 1..=block.steps {
+        let (a, b) = &maps[m - 1];
+        maps.push((&A * a, &A * b + &B));
     }
-    let mut inputs = vec![vec![0.0; d]; n * block.steps];
+    let steps: usize = blocks.iter().map(|b| b.1).sum();
+    let mut inputs = vec![vec![0.0; d]; steps];
     for j in 0..d {
         let x0: Vec<f64> = (0..r).map(|i| chain.init[i * d + j]).collect();
         let axis = AxisProgram {
-            A: &A_block,
-            B: &B_block,
+            maps: blocks
+                .iter()
+                .map(|&(_, m)| (&maps[m].0, &maps[m].1))
+                .collect(),
             x0: &x0,
             lo: bounds.iter().map(|b| b.lo[j]).collect(),
             hi: bounds.iter().map(|b| b.hi[j]).collect(),
@@ -770,11 +796,13 @@ fn solve_all(
             cycle_first,
         };
         let u = axis.solve()?;
-        for (k, v) in u.into_iter().enumerate() {
+        let mut at = 0;
+        for (v, &(_, m)) in u.into_iter().zip(&blocks) {
             let v = v.clamp(chain.input.lo[j], chain.input.hi[j]);
-            for step in &mut inputs[k * block.steps..(k + 1) * block.steps] {
+            for step in &mut inputs[at..at + m] {
                 step[j] = v;
             }
+            at += m;
         }
     }
     // The states follow from the inputs exactly, from Xinit.
@@ -792,7 +820,7 @@ fn solve_all(
         }
         x = next;
     }
-    let split = cycle_first * block.steps;
+    let split: usize = blocks[..cycle_first].iter().map(|b| b.1).sum();
     let prefix = Reference {
         states: states[..split].to_vec(),
         inputs: inputs[..split].to_vec(),
@@ -804,13 +832,13 @@ fn solve_all(
     Some((prefix, cycle))
 }
 
-/// One axis's linear program over inputs `u_0..u_(N-1)` and states
-/// `x_1..x_N`: `x_(k+1) = A x_k + B u_k`, `u_lo <= u_k <= u_hi`,
-/// `lo_k <= x_k[0] <= hi_k` (sample k + 1 in `lo[k]`),
+/// One axis's linear program over block inputs `u_0..u_(N-1)` and states
+/// `x_1..x_N` at block ends: `x_(k+1) = A_k x_k + B_k u_k`,
+/// `u_lo <= u_k <= u_hi`, `lo_k <= x_(k+1)[0] <= hi_k`,
 /// `|x_k[i]| <= state_bounds[i]`, `x_N = x_P`.
 struct AxisProgram<'a> {
-    A: &'a DMatrix<f64>,
-    B: &'a DVector<f64>,
+    /// Per block, its map `(A_k, B_k)`.
+    maps: Vec<(&'a DMatrix<f64>, &'a DVector<f64>)>,
     x0: &'a [f64],
     lo: Vec<f64>,
     hi: Vec<f64>,
@@ -833,13 +861,13 @@ impl AxisProgram<'_> {
         let mut b = Vec::new();
         let mut row = 0;
         // Zero cone: dynamics, the cycle's closure, positions fixed on an axis.
-        for k in 0..n {
+        for (k, (A, B)) in self.maps.iter().enumerate() {
             for i in 0..r {
                 triplets.push((row, x(k + 1, i), 1.0));
-                triplets.push((row, u(k), -self.B[i]));
+                triplets.push((row, u(k), -B[i]));
                 let mut rhs = 0.0;
                 for l in 0..r {
-                    let a = self.A[(i, l)];
+                    let a = A[(i, l)];
                     if a == 0.0 {
                         continue;
                     }
@@ -1076,6 +1104,7 @@ mod tests {
             order: 2,
             dt: 0.05,
             model: Model::Euler,
+            deadline: std::time::Instant::now() + std::time::Duration::from_secs(60),
         };
         let (prefix, cycle) = corridor_reference(&stages, 2, &chain).expect("a motion");
         let states: Vec<&Vec<f64>> = prefix.states.iter().chain(&cycle.states).collect();

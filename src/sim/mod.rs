@@ -452,6 +452,9 @@ pub struct CorridorMoving<'a> {
     pub margin: f64,
     /// Distance kept from obstacles where the corridor allows.
     pub clearance: f64,
+    /// Time the search may take to improve a motion it has found (the chain
+    /// is held at rest meanwhile).
+    pub budget: std::time::Duration,
     /// Whether crossing the second cell right after the first reads nothing
     /// the formula could tell from staying in the first.
     pub same_word: &'a dyn Fn(&Cell, &Cell) -> bool,
@@ -503,7 +506,13 @@ pub fn motion(
         let (Shape::Box(input), true) = (u, polyline.corridor.cells.len() >= 2) else {
             return Ok(None);
         };
-        let share = options.input_share;
+        // Without disturbances the tracking error stays at rounding, so the
+        // program may use all of U; with them, the share leaves feedback room.
+        let share = if options.disturbance == 0.0 {
+            1.0
+        } else {
+            options.input_share
+        };
         let scaled = BoxRegion::new(
             input.lo.iter().map(|v| v * share).collect(),
             input.hi.iter().map(|v| v * share).collect(),
@@ -521,6 +530,7 @@ pub fn motion(
             order,
             dt,
             model: options.model,
+            deadline: std::time::Instant::now() + how.budget,
         };
         return Ok(
             corridor::corridor_reference(&stages, cycle_start, &chain).map(|(prefix, cycle)| {
