@@ -547,11 +547,13 @@ fn fastest_counts(
 ) -> Option<Vec<usize>> {
     let scaled = |scale: f64| -> Option<Vec<usize>> {
         // The closing stage's last block end is the cycle's first again.
-        let counts: Vec<usize> = weights
+        // Sizes are checked in floating point before any count is made.
+        let steps: Vec<f64> = weights
             .iter()
-            .map(|w| (scale * w).ceil().max(1.0) as usize)
+            .map(|w| (scale * w).ceil().max(1.0))
             .collect();
-        (counts.iter().sum::<usize>() <= MAX_PLANNED_SAMPLES).then_some(counts)
+        let total: f64 = steps.iter().sum();
+        (total <= MAX_PLANNED_SAMPLES as f64).then(|| steps.iter().map(|&n| n as usize).collect())
     };
     let (mut counts, mut high) = [1.0, 1.5, 2.5]
         .into_iter()
