@@ -264,3 +264,18 @@ fn a_requested_clearance_is_kept_and_reported() {
     let (plain, kept) = (clearance(0.0), clearance(1.0));
     assert!(kept > plain && kept > 0.1, "plain {plain}, kept {kept}");
 }
+
+/// Doors 1e-3 wide in a 2x3 maze: the answer is realizable and the run
+/// through the doors verifies.
+#[test]
+fn thin_doors_synthesize_and_verify() {
+    let path = common::data().join("worlds/maze-thin-doors.spec");
+    let p = spec::parse(
+        path.to_str().unwrap(),
+        &std::fs::read_to_string(&path).unwrap(),
+    )
+    .unwrap();
+    let run = synthesize(&p, &SynthOptions::default());
+    assert!(matches!(run.verdict, Realizability::Realizable(_)));
+    assert!(run.verified(), "{:?}", run.failure);
+}
