@@ -400,6 +400,12 @@ pub(super) struct Chain<'a> {
     pub deadline: std::time::Instant,
 }
 
+/// Highest order planned through the corridor. Beyond it the cycle closes
+/// only to the solver's tolerance in derivatives whose gap LQR cannot take
+/// up without large excursions: on the scale-order set, runs of order 1 to
+/// 8 verify and close, orders 9 to 12 do not (the caller then blends).
+pub(super) const MAX_ORDER: usize = 8;
+
 /// Most samples the program plans; beyond, the caller stops at waypoints.
 const MAX_PLANNED_SAMPLES: usize = 20_000;
 
@@ -416,7 +422,7 @@ pub(super) fn corridor_reference(
     cycle_start: usize,
     chain: &Chain,
 ) -> Option<(Reference, Reference)> {
-    if stages.len() < 2 {
+    if stages.len() < 2 || chain.order > MAX_ORDER {
         return None;
     }
     let d = chain.input.dims();
@@ -807,22 +813,12 @@ fn solve_all(
             at += m;
         }
     }
-    // The states follow from the inputs exactly, from Xinit.
-    let mut states = Vec::with_capacity(inputs.len() + 1);
-    let mut x = chain.init.to_vec();
-    for u in &inputs {
-        states.push(x.clone());
-        let mut next = vec![0.0; d * r];
-        for j in 0..d {
-            let axis = DVector::from_iterator(r, (0..r).map(|i| x[i * d + j]));
-            let stepped = &A * axis + &B * u[j];
-            for i in 0..r {
-                next[i * d + j] = stepped[i];
-            }
-        }
-        x = next;
-    }
     let split: usize = blocks[..cycle_first].iter().map(|b| b.1).sum();
+    // The program closes the cycle only to its tolerance: the least-norm
+    // change of the cycle's inputs that closes it exactly (to rounding).
+    close_cycle(&mut inputs, split, chain, &A, &B);
+    let mut states = run_from(chain.init, &inputs, &A, &B);
+    states.pop();
     let prefix = Reference {
         states: states[..split].to_vec(),
         inputs: inputs[..split].to_vec(),
@@ -832,6 +828,97 @@ fn solve_all(
         inputs: inputs[split..].to_vec(),
     };
     Some((prefix, cycle))
+}
+
+/// The states from `init` under `inputs`: the state before each input, then
+/// the state after the last.
+fn run_from(
+    init: &[f64],
+    inputs: &[Vec<f64>],
+    A: &DMatrix<f64>,
+    B: &DVector<f64>,
+) -> Vec<Vec<f64>> {
+    let d = inputs.first().map_or(0, Vec::len);
+    let r = B.len();
+    let mut states = Vec::with_capacity(inputs.len() + 1);
+    let mut x = init.to_vec();
+    for u in inputs {
+        let mut next = vec![0.0; d * r];
+        for j in 0..d {
+            let axis = DVector::from_iterator(r, (0..r).map(|i| x[i * d + j]));
+            let stepped = A * axis + B * u[j];
+            for i in 0..r {
+                next[i * d + j] = stepped[i];
+            }
+        }
+        states.push(std::mem::replace(&mut x, next));
+    }
+    states.push(x);
+    states
+}
+
+/// Changes the inputs from `split` on, per axis, by the least-norm amount
+/// that brings the state after the last input back to the state at `split`:
+/// with `c_k = A^(N-1-k) B`, `du_k = c_k' G^-1 (-e)` where `G = sum c_k c_k'`
+/// and `e` is the gap. The changes are of the program's tolerance; inputs
+/// stay clamped to U, which the program left room for.
+fn close_cycle(
+    inputs: &mut [Vec<f64>],
+    split: usize,
+    chain: &Chain,
+    A: &DMatrix<f64>,
+    B: &DVector<f64>,
+) {
+    let n = inputs.len();
+    if split >= n {
+        return;
+    }
+    let d = chain.input.dims();
+    let r = chain.order;
+    let gap = |inputs: &[Vec<f64>]| {
+        let states = run_from(chain.init, inputs, A, B);
+        states[n]
+            .iter()
+            .zip(&states[split])
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    for _ in 0..2 {
+        let before = inputs.to_vec();
+        let gap_before = gap(inputs);
+        let states = run_from(chain.init, inputs, A, B);
+        // c_k for k = n-1 down to split.
+        let mut columns = Vec::with_capacity(n - split);
+        let mut c = B.clone();
+        for _ in split..n {
+            columns.push(c.clone());
+            c = A * c;
+        }
+        columns.reverse();
+        let gram = columns
+            .iter()
+            .fold(DMatrix::<f64>::zeros(r, r), |g, c| g + c * c.transpose());
+        let Some(inverse) = gram.try_inverse() else {
+            return;
+        };
+        for j in 0..d {
+            let gap = DVector::from_iterator(
+                r,
+                (0..r).map(|i| states[n][i * d + j] - states[split][i * d + j]),
+            );
+            let w = &inverse * (-gap);
+            for (k, c) in columns.iter().enumerate() {
+                let u = &mut inputs[split + k][j];
+                *u = (*u + c.dot(&w)).clamp(chain.input.lo[j], chain.input.hi[j]);
+            }
+        }
+        // An ill-conditioned Gramian (high orders) may make it worse.
+        let after = gap(inputs);
+        if after.is_nan() || after >= gap_before {
+            inputs.clone_from_slice(&before);
+            return;
+        }
+    }
 }
 
 /// One axis's linear program over block inputs `u_0..u_(N-1)` and states

@@ -509,7 +509,9 @@ pub fn motion(
         // Without disturbances the tracking error stays at rounding, so the
         // program may use all of U; with them, the share leaves feedback room.
         let share = if options.disturbance == 0.0 {
-            1.0
+            // A hair inside U: closing the cycle exactly moves inputs by the
+            // program's tolerance.
+            1.0 - 1e-6
         } else {
             options.input_share
         };
