@@ -16,7 +16,6 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use crate::abstraction::Cell;
 use crate::geometry::{BoxRegion, Shape};
 use crate::ltl::{negation_normal_form, simplify, Formula};
 use crate::spec::Problem;
@@ -41,121 +40,7 @@ impl Default for DecideOptions {
     }
 }
 
-/// A lasso of free cells: `prefix` from the start, then `cycle` forever.
-/// Consecutive cells (and the last of the cycle with its first) are adjacent:
-/// one meets the closure of the other.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Witness {
-    /// How the word of the lasso is read.
-    pub kind: WitnessKind,
-    /// Cells from the start's cell on.
-    pub prefix: Vec<Cell>,
-    /// Cells repeated forever.
-    pub cycle: Vec<Cell>,
-    /// Positions (in `prefix` then `cycle`) of the cells where a region is
-    /// visited: each lies inside the region it visits.
-    #[serde(default)]
-    pub visits: Vec<usize>,
-}
-
-/// How to read the word of a witness.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum WitnessKind {
-    /// Every cell lies inside or outside each region: the word is the cells' labels.
-    Cells,
-    /// A reach-or-recur formula: each cell's letter is the set of regions that
-    /// contain it, a lower bound of what the path sees there; such formulas
-    /// are monotone and insensitive to inserted letters.
-    Visits,
-}
-
-/// Why no run exists, with what proves it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case")]
-pub enum Refutation {
-    /// The start position is outside Y.
-    StartOutsideWorkspace,
-    /// The start position lies in this (closed) obstacle.
-    StartInObstacle {
-        /// The obstacle.
-        obstacle: String,
-    },
-    /// The region misses Y.
-    GoalOutsideWorkspace {
-        /// The region.
-        goal: String,
-    },
-    /// The region's part in Y lies inside the union of these obstacles.
-    GoalCovered {
-        /// The region.
-        goal: String,
-        /// The obstacles that meet it.
-        obstacles: Vec<String>,
-    },
-    /// The region has free points, none connected to the start.
-    GoalUnreachable {
-        /// The region.
-        goal: String,
-        /// Obstacles that touch the start's component.
-        obstacles: Vec<String>,
-        /// Whether the component touches the boundary of Y.
-        boundary: bool,
-        /// The open cells of the start's component (closed under free passages).
-        component: Vec<Cell>,
-    },
-    /// A formula asks for an obstacle, which is never visited.
-    ObstacleRequired {
-        /// The obstacle.
-        obstacle: String,
-    },
-    /// No accepting cycle among the product states reachable from the start.
-    NoAcceptingCycle {
-        /// Reachable product states.
-        states: usize,
-        /// Free cells among them.
-        cells: usize,
-    },
-}
-
-/// The word of an answer, without its evidence: what `check` prints on its
-/// first line and the exit status it ends with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "UPPERCASE")]
-pub enum Verdict {
-    /// Proven realizable.
-    Realizable,
-    /// Proven unrealizable.
-    Unrealizable,
-    /// Not decided.
-    Unknown,
-}
-
-impl Verdict {
-    /// `REALIZABLE`, `UNREALIZABLE` or `UNKNOWN`.
-    pub fn word(self) -> &'static str {
-        match self {
-            Verdict::Realizable => "REALIZABLE",
-            Verdict::Unrealizable => "UNREALIZABLE",
-            Verdict::Unknown => "UNKNOWN",
-        }
-    }
-
-    /// The exit status (reactive synthesis competition convention): 10, 20, 30.
-    pub fn exit_code(self) -> i32 {
-        match self {
-            Verdict::Realizable => 10,
-            Verdict::Unrealizable => 20,
-            Verdict::Unknown => 30,
-        }
-    }
-}
-
-impl std::fmt::Display for Verdict {
-    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-        f.write_str(self.word())
-    }
-}
+pub use crate::certificate::{Refutation, Verdict, Witness, WitnessKind};
 
 impl Realizability {
     /// The answer's word.

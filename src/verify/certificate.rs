@@ -3,9 +3,9 @@
 use super::grid::{self, World};
 use crate::abstraction::Cell;
 use crate::certificate::{Certificate, CERTIFICATE_VERSION};
+use crate::certificate::{Refutation, Verdict, WitnessKind};
 use crate::geometry::{BoxRegion, Shape};
 use crate::ltl::{Formula, Lasso, Letter};
-use crate::product::{Refutation, Verdict, WitnessKind};
 use crate::spec::Problem;
 
 /// The outcome of checking a certificate.

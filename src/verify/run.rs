@@ -51,7 +51,7 @@ pub fn verify_run_report(
             fields.formula, problem.formula
         ));
     }
-    if fields.verdict != crate::product::Verdict::Realizable
+    if fields.verdict != crate::certificate::Verdict::Realizable
         || report.record.realizable != Some(true)
     {
         why.push(format!(
