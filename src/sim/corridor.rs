@@ -521,10 +521,9 @@ fn along_one_move(legs: &[f64], bound: f64, chain: &Chain) -> Vec<f64> {
     });
     let mut next_end = ends.next();
     for k in 0..=profile.steps() {
-        while let Some(end) = next_end.filter(|&e| travelled >= e * (1.0 - 1e-12)) {
+        while next_end.is_some_and(|e| travelled >= e * (1.0 - 1e-12)) {
             reached.push(k as f64);
             next_end = ends.next();
-            let _ = end;
         }
         x = &A * x + &B * profile.input(k);
         travelled = x[0];
