@@ -31,6 +31,24 @@ impl BoxRegion {
             .all(|(v, (lo, hi))| lo <= v && v <= hi)
     }
 
+    /// The intersection with another closed box, if not empty.
+    pub fn intersection(&self, other: &BoxRegion) -> Option<BoxRegion> {
+        let lo: Vec<f64> = self
+            .lo
+            .iter()
+            .zip(&other.lo)
+            .map(|(x, y)| x.max(*y))
+            .collect();
+        let hi: Vec<f64> = self
+            .hi
+            .iter()
+            .zip(&other.hi)
+            .map(|(x, y)| x.min(*y))
+            .collect();
+        let b = BoxRegion::new(lo, hi);
+        (!b.is_empty()).then_some(b)
+    }
+
     /// Whether some axis has `lo > hi` (the box is empty).
     pub fn is_empty(&self) -> bool {
         self.lo.iter().zip(&self.hi).any(|(lo, hi)| lo > hi)
@@ -166,6 +184,24 @@ impl Shape {
             None => Shape::Polytope(p),
         }
     }
+}
+
+/// Euclidean distance between two points.
+pub fn euclidean(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The largest distance along one axis: with one input bound per axis, the
+/// time between two points at unit speed.
+pub fn max_axis_distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 #[cfg(test)]

@@ -438,13 +438,7 @@ fn same_word(problem: &Problem, kind: WitnessKind) -> impl Fn(&Cell, &Cell) -> b
         .map(|g| &g.shape)
         .collect();
     move |a: &Cell, b: &Cell| {
-        let centre = |c: &Cell| -> Vec<f64> {
-            c.lo.iter()
-                .zip(&c.hi)
-                .map(|(l, h)| l + (h - l) / 2.0)
-                .collect()
-        };
-        let (ya, yb) = (centre(a), centre(b));
+        let (ya, yb) = (a.center(), b.center());
         kind == WitnessKind::Visits || regions.iter().all(|s| s.contains(&ya) == s.contains(&yb))
     }
 }

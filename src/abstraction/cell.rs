@@ -85,6 +85,11 @@ impl Cell {
         })
     }
 
+    /// Whether the cell lies in the closure of `outer`.
+    pub fn lies_in_closure_of(&self, outer: &Cell) -> bool {
+        (0..self.dims()).all(|j| outer.lo[j] <= self.lo[j] && self.hi[j] <= outer.hi[j])
+    }
+
     /// The closure, as a closed box.
     pub fn closure(&self) -> BoxRegion {
         BoxRegion::new(self.lo.clone(), self.hi.clone())

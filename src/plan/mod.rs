@@ -179,10 +179,6 @@ fn transition(a: &Cell, b: &Cell) -> Option<Cell> {
     Some(Cell { lo, hi })
 }
 
-fn in_closure(inner: &Cell, outer: &Cell) -> bool {
-    (0..inner.dims()).all(|j| outer.lo[j] <= inner.lo[j] && inner.hi[j] <= outer.hi[j])
-}
-
 /// Anchors for a cell sequence (transition cells inserted where needed) and
 /// the anchor index of each cell; `visit[k]` marks cells that must keep a waypoint.
 fn anchors(cells: &[Cell], visit: &[bool]) -> (Vec<Anchor>, Vec<usize>) {
@@ -190,7 +186,7 @@ fn anchors(cells: &[Cell], visit: &[bool]) -> (Vec<Anchor>, Vec<usize>) {
     let mut at = Vec::with_capacity(cells.len());
     for (k, c) in cells.iter().enumerate() {
         if let Some(previous) = out.last().map(|a| a.cell.clone()) {
-            if !(in_closure(c, &previous) || in_closure(&previous, c)) {
+            if !(c.lies_in_closure_of(&previous) || previous.lies_in_closure_of(c)) {
                 if let Some(bridge) = transition(&previous, c).or_else(|| transition(c, &previous))
                 {
                     out.push(Anchor {

@@ -225,7 +225,7 @@ fn goals_in_sight(
         .all(|r| {
             r.shape
                 .as_box()
-                .and_then(|goal| reach::intersect(goal, workspace))
+                .and_then(|goal| goal.intersection(workspace))
                 .is_some_and(|part| reach::segment_is_free(start, &part.center(), &obstacles))
         })
 }

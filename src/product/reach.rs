@@ -2,7 +2,7 @@
 
 use std::collections::VecDeque;
 
-use super::route::{leg, nearest_neighbour, travel, two_opt, Station};
+use super::route::{leg, nearest_neighbour, two_opt, Station};
 use super::{
     DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness, WitnessKind,
 };
@@ -10,14 +10,6 @@ use crate::abstraction::{
     decompose, uncovered_point, AbstractionError, Cell, CellComplex, DecomposeOptions, Mode,
 };
 use crate::geometry::BoxRegion;
-
-/// The intersection of two closed boxes, if not empty.
-pub(super) fn intersect(a: &BoxRegion, b: &BoxRegion) -> Option<BoxRegion> {
-    let lo: Vec<f64> = a.lo.iter().zip(&b.lo).map(|(x, y)| x.max(*y)).collect();
-    let hi: Vec<f64> = a.hi.iter().zip(&b.hi).map(|(x, y)| x.min(*y)).collect();
-    let b = BoxRegion::new(lo, hi);
-    (!b.is_empty()).then_some(b)
-}
 
 /// A box world as the reach decision sees it.
 pub(super) struct BoxWorld<'a> {
@@ -301,7 +293,7 @@ fn visit(
     workspace: &BoxRegion,
     obstacles: &[BoxRegion],
 ) -> Result<Station, Miss> {
-    let Some(goal) = intersect(goal, workspace) else {
+    let Some(goal) = goal.intersection(workspace) else {
         return Err(Miss::OutsideWorkspace);
     };
     let probe = Cell {
@@ -330,7 +322,7 @@ fn visit(
     }
     // Otherwise only the boundary of a cell can touch it; find a free point there.
     for &c in &near {
-        let Some(part) = intersect(&complex.cells[c].cell.closure(), &goal) else {
+        let Some(part) = complex.cells[c].cell.closure().intersection(&goal) else {
             continue;
         };
         let blockers: Vec<&BoxRegion> = obstacles.iter().collect();
@@ -357,7 +349,7 @@ fn refute(
     if let Miss::OutsideWorkspace = miss {
         return Refutation::GoalOutsideWorkspace { goal: name };
     }
-    let inside = intersect(goal, workspace).expect("checked");
+    let inside = goal.intersection(workspace).expect("checked");
     let blockers: Vec<&BoxRegion> = obstacles.iter().map(|(_, b)| b).collect();
     if uncovered_point(&inside, &blockers).is_none() {
         let meets = |b: &BoxRegion| {
@@ -449,7 +441,7 @@ fn lasso(
     // end plus the tour without that leg is shortest.
     let n = tour.len();
     if n > 1 {
-        let distance = travel;
+        let distance = crate::geometry::max_axis_distance;
         let p = |k: usize| recur_points[tour[k % n]].as_slice();
         let total: f64 = (0..n).map(|k| distance(p(k), p(k + 1))).sum();
         let mut best = (f64::INFINITY, 0, false);

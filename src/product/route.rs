@@ -6,6 +6,7 @@ use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 
 use crate::abstraction::{Cell, CellComplex};
+use crate::geometry::{euclidean, max_axis_distance};
 
 /// A visit: a free cell inside the region (`visit`), in the closure of the
 /// free cell `cell` of the decomposition; `point` (its centre) orders visits.
@@ -14,23 +15,6 @@ pub(super) struct Station {
     pub cell: usize,
     pub visit: Cell,
     pub point: Vec<f64>,
-}
-
-fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y) * (x - y))
-        .sum::<f64>()
-        .sqrt()
-}
-
-/// The time between two points at unit speed on every axis: each axis has
-/// its own input bound, so tours are measured by the largest axis distance.
-pub(super) fn travel(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
 }
 
 #[derive(PartialEq)]
@@ -68,7 +52,7 @@ pub(super) fn leg(complex: &CellComplex, from: usize, to: &Station) -> Option<Ve
     let mut best: HashMap<usize, f64> = HashMap::from([(from, 0.0)]);
     let mut parent: HashMap<usize, (usize, Cell)> = HashMap::new();
     let mut open = BinaryHeap::from([Entry {
-        estimate: distance(&center(from), &to.point),
+        estimate: euclidean(&center(from), &to.point),
         cell: from,
     }]);
     while let Some(Entry { cell, .. }) = open.pop() {
@@ -79,12 +63,12 @@ pub(super) fn leg(complex: &CellComplex, from: usize, to: &Station) -> Option<Ve
         let cost = best[&cell];
         for portal in complex.portals(cell) {
             let via = portal.piece.center();
-            let next = cost + distance(&here, &via) + distance(&via, &center(portal.to));
+            let next = cost + euclidean(&here, &via) + euclidean(&via, &center(portal.to));
             if best.get(&portal.to).is_none_or(|&b| next < b) {
                 best.insert(portal.to, next);
                 parent.insert(portal.to, (cell, portal.piece.clone()));
-                let remaining = distance(&center(portal.to), &to.point)
-                    .min(distance(&center(portal.to), &target_center));
+                let remaining = euclidean(&center(portal.to), &to.point)
+                    .min(euclidean(&center(portal.to), &target_center));
                 open.push(Entry {
                     estimate: next + remaining,
                     cell: portal.to,
@@ -116,7 +100,10 @@ pub(super) fn nearest_neighbour(origin: &[f64], points: &[Vec<f64>]) -> Vec<usiz
         let (k, _) = left
             .iter()
             .enumerate()
-            .min_by(|a, b| travel(&here, &points[*a.1]).total_cmp(&travel(&here, &points[*b.1])))
+            .min_by(|a, b| {
+                max_axis_distance(&here, &points[*a.1])
+                    .total_cmp(&max_axis_distance(&here, &points[*b.1]))
+            })
             .expect("left is not empty");
         let next = left.remove(k);
         here = points[next].clone();
@@ -153,7 +140,7 @@ pub(super) fn two_opt(
                 if e == a {
                     continue;
                 }
-                let d = |x: usize, y: usize| travel(&points[tour[x]], &points[tour[y]]);
+                let d = |x: usize, y: usize| max_axis_distance(&points[tour[x]], &points[tour[y]]);
                 if d(a, c) + d(b, e) < d(a, b) + d(c, e) - 1e-12 {
                     tour[b..=c].reverse();
                     improved = true;

@@ -29,7 +29,7 @@ use nalgebra::{DMatrix, DVector};
 use super::Reference;
 use crate::abstraction::Cell;
 use crate::control::{discretize, Model, Profile};
-use crate::geometry::BoxRegion;
+use crate::geometry::{max_axis_distance, BoxRegion};
 use crate::plan::Corridor;
 
 /// Where the samples of one stage lie.
@@ -62,10 +62,6 @@ fn shrunk(cell: &Cell, margin: f64) -> BoxRegion {
     BoxRegion::new(lo, hi)
 }
 
-fn in_closure(inner: &Cell, outer: &Cell) -> bool {
-    (0..inner.dims()).all(|j| outer.lo[j] <= inner.lo[j] && inner.hi[j] <= outer.hi[j])
-}
-
 /// The one axis on which `face` is a point between `a` and `c`, open in
 /// both, with `a` and `c` on opposite sides; `None` otherwise.
 fn crossing_axis(a: &Cell, face: &Cell, c: &Cell) -> Option<usize> {
@@ -74,7 +70,7 @@ fn crossing_axis(a: &Cell, face: &Cell, c: &Cell) -> Option<usize> {
     let [j] = points[..] else {
         return None;
     };
-    if !(a.is_open(j) && c.is_open(j) && in_closure(face, a) && in_closure(face, c)) {
+    if !(a.is_open(j) && c.is_open(j) && face.lies_in_closure_of(a) && face.lies_in_closure_of(c)) {
         return None;
     }
     let v = face.lo[j];
@@ -179,19 +175,6 @@ pub struct FreeSpace {
     pub regions: Vec<BoxRegion>,
 }
 
-fn overlaps(a: &BoxRegion, b: &BoxRegion, skip: usize) -> bool {
-    (0..a.dims()).all(|i| i == skip || (a.lo[i] <= b.hi[i] && b.lo[i] <= a.hi[i]))
-}
-
-fn intersection(a: &BoxRegion, b: &BoxRegion) -> Option<BoxRegion> {
-    let lo: Vec<f64> = a.lo.iter().zip(&b.lo).map(|(x, y)| x.max(*y)).collect();
-    let hi: Vec<f64> = a.hi.iter().zip(&b.hi).map(|(x, y)| x.min(*y)).collect();
-    lo.iter()
-        .zip(&hi)
-        .all(|(l, h)| l <= h)
-        .then(|| BoxRegion::new(lo, hi))
-}
-
 impl FreeSpace {
     /// Whether the closed box keeps `margin` from every obstacle and lies in `limit`.
     fn admits(&self, b: &BoxRegion, limit: &BoxRegion, margin: f64) -> bool {
@@ -205,7 +188,7 @@ impl FreeSpace {
             && self
                 .obstacles
                 .iter()
-                .all(|o| !overlaps(b, &grown(o), usize::MAX))
+                .all(|o| b.intersection(&grown(o)).is_none())
     }
 
     /// The largest part of `b` found by cutting away, obstacle by obstacle,
@@ -300,16 +283,10 @@ fn grown_stages(
     let mut cycle_start = 0;
     for (i, c) in cells.iter().enumerate() {
         let mut limit = free.workspace.clone();
-        let centre: Vec<f64> = c
-            .cell
-            .lo
-            .iter()
-            .zip(&c.cell.hi)
-            .map(|(l, h)| l + (h - l) / 2.0)
-            .collect();
+        let centre = c.cell.center();
         if c.visit {
             for r in free.regions.iter().filter(|r| r.contains(&centre)) {
-                limit = intersection(&limit, r)?;
+                limit = limit.intersection(r)?;
             }
         }
         let seed = shrunk(&c.cell, margin);
@@ -323,7 +300,7 @@ fn grown_stages(
             let start_held = boxes.get(1).is_some_and(|b| b.0.contains(start));
             let joins = |b: &BoxRegion| {
                 (start_held || b.contains(start))
-                    && boxes.last().is_none_or(|p| intersection(&p.0, b).is_some())
+                    && boxes.last().is_none_or(|p| p.0.intersection(b).is_some())
             };
             let candidates: Vec<BoxRegion> = [keep, keep / 2.0, keep / 4.0, keep / 8.0]
                 .into_iter()
@@ -356,7 +333,7 @@ fn grown_stages(
     for (i, stage) in boxes.into_iter().enumerate() {
         while kept.len() >= 2 {
             let (last, before) = (&kept[kept.len() - 1], &kept[kept.len() - 2]);
-            if last.1 || intersection(&before.0, &stage.0).is_none() {
+            if last.1 || before.0.intersection(&stage.0).is_none() {
                 break;
             }
             kept.pop();
@@ -372,7 +349,7 @@ fn grown_stages(
     let mut stages = Vec::with_capacity(kept.len());
     for (i, (b, _)) in kept.iter().enumerate() {
         let exit = match kept.get(i + 1) {
-            Some(next) => intersection(b, &next.0)?,
+            Some(next) => b.intersection(&next.0)?,
             None => b.clone(),
         };
         stages.push(Stage {
@@ -446,7 +423,7 @@ pub(super) fn corridor_reference(
     )?;
     let legs: Vec<f64> = corners
         .windows(2)
-        .map(|w| chebyshev(&w[0], &w[1]))
+        .map(|w| max_axis_distance(&w[0], &w[1]))
         .collect();
     let single = |length: f64| {
         Profile::within(length, bound, chain.order, chain.dt, MAX_PLANNED_SAMPLES)
@@ -625,7 +602,7 @@ fn choose_block(
     // along the longest leg, which the program's motions rarely exceed.
     let longest = corners
         .windows(2)
-        .map(|w| chebyshev(&w[0], &w[1]))
+        .map(|w| max_axis_distance(&w[0], &w[1]))
         .fold(0.0, f64::max);
     let mut peaks = vec![0.0; r];
     if let Some(profile) = Profile::within(longest, bound, r, chain.dt, MAX_PLANNED_SAMPLES) {
@@ -646,15 +623,6 @@ fn choose_block(
         }
         steps /= 2;
     }
-}
-
-/// The largest distance along one axis: each axis has its own input bound,
-/// so that is what a move's duration depends on.
-fn chebyshev(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
 }
 
 /// Inputs held for `steps` samples at a time: the program then has one
@@ -1174,7 +1142,7 @@ mod tests {
         let stage = |b: &BoxRegion, next: Option<&BoxRegion>| Stage {
             inner: b.clone(),
             entry: b.clone(),
-            exit: next.map_or(b.clone(), |n| intersection(b, n).unwrap()),
+            exit: next.map_or(b.clone(), |n| b.intersection(n).unwrap()),
         };
         let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
         let stages = vec![

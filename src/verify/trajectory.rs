@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::geometry::Shape;
+use crate::geometry::{euclidean, Shape};
 use crate::ltl::{Lasso, Letter};
 use crate::spec::Problem;
 
@@ -306,12 +306,7 @@ fn clearance(problem: &Problem, states: &[Vec<f64>]) -> Option<f64> {
     let mut lowest = ends.iter().copied().fold(f64::INFINITY, f64::min);
     for k in 1..states.len() {
         let (p, q) = (&states[k - 1][..d], &states[k][..d]);
-        let step = p
-            .iter()
-            .zip(q)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            .sqrt();
+        let step = euclidean(p, q);
         // The cheap Lipschitz bound first; the segment's own distance only
         // where that bound is below the lowest so far.
         if ends[k - 1].min(ends[k]) - step / 2.0 >= lowest {
@@ -333,12 +328,7 @@ fn segment_box_distance(p: &[f64], q: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
         let y: Vec<f64> = p.iter().zip(q).map(|(a, b)| a + t * (b - a)).collect();
         box_distance(&y, lo, hi)
     };
-    let length = p
-        .iter()
-        .zip(q)
-        .map(|(a, b)| (a - b).powi(2))
-        .sum::<f64>()
-        .sqrt();
+    let length = euclidean(p, q);
     let ratio = (5f64.sqrt() - 1.0) / 2.0;
     let (mut a, mut b) = (0.0f64, 1.0f64);
     let (mut c, mut e) = (b - ratio * (b - a), a + ratio * (b - a));
