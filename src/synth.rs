@@ -120,11 +120,7 @@ impl Run {
     /// Whether the run was made and verified: no violation, and the formula
     /// evaluated and holding on complete, periodic cycles.
     pub fn verified(&self) -> bool {
-        self.failure.is_none()
-            && self
-                .check
-                .as_ref()
-                .is_some_and(|c| c.passed() && c.formula_holds == Some(true) && c.periodic)
+        self.failure.is_none() && self.check.as_ref().is_some_and(TrajectoryCheck::verified)
     }
 
     /// The witness of a realizable answer.
@@ -366,11 +362,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
                 run.motion = Some(moving.kind());
             }
             match &attempted {
-                Ok(Some((_, check, _)))
-                    if check.passed() && check.formula_holds == Some(true) && check.periodic =>
-                {
-                    break
-                }
+                Ok(Some((_, check, _))) if check.verified() => break,
                 Err(_) => break,
                 _ => {}
             }

@@ -6,11 +6,9 @@
 //! subject to  ||w_{k+1} - w_k|| <= t_k,   lo_k <= w_k <= hi_k
 //! ```
 
-use crate::sparse::csc;
+use crate::sparse::{csc, solve};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::SupportedConeT;
 
 use crate::geometry::BoxRegion;
 
@@ -127,20 +125,7 @@ pub(crate) fn shortest_path_in(
     for k in 0..n - 1 {
         q[t(k)] = 1.0;
     }
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(max_iter)
-        .build()
-        .ok()?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
-    solver.solve();
-    if solver.solution.status != SolverStatus::Solved {
-        return None;
-    }
-    let x = &solver.solution.x;
-    if x.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
+    let x = solve(&p, &q, &a, &b, &cones, max_iter)?;
     Some(
         (0..n)
             .map(|k| (0..d).map(|j| x[w(k, j)]).collect())

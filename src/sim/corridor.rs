@@ -20,10 +20,8 @@
 
 #![allow(non_snake_case)]
 
-use crate::sparse::csc;
-use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use crate::sparse::{csc, solve};
+use clarabel::solver::SupportedConeT;
 use nalgebra::{DMatrix, DVector};
 
 use super::Reference;
@@ -783,8 +781,7 @@ fn solve_all(
     let split: usize = blocks[..cycle_first].iter().map(|b| b.1).sum();
     // The program closes the cycle only to its tolerance: the least-norm
     // change of the cycle's inputs that closes it exactly (to rounding).
-    close_cycle(&mut inputs, split, chain, &A, &B);
-    let mut states = run_from(chain.init, &inputs, &A, &B);
+    let mut states = close_cycle(&mut inputs, split, chain, &A, &B);
     states.pop();
     let prefix = Reference {
         states: states[..split].to_vec(),
@@ -805,19 +802,10 @@ fn run_from(
     A: &DMatrix<f64>,
     B: &DVector<f64>,
 ) -> Vec<Vec<f64>> {
-    let d = inputs.first().map_or(0, Vec::len);
-    let r = B.len();
     let mut states = Vec::with_capacity(inputs.len() + 1);
     let mut x = init.to_vec();
     for u in inputs {
-        let mut next = vec![0.0; d * r];
-        for j in 0..d {
-            let axis = DVector::from_iterator(r, (0..r).map(|i| x[i * d + j]));
-            let stepped = A * axis + B * u[j];
-            for i in 0..r {
-                next[i * d + j] = stepped[i];
-            }
-        }
+        let next = super::step(&x, u, A, B);
         states.push(std::mem::replace(&mut x, next));
     }
     states.push(x);
@@ -828,46 +816,45 @@ fn run_from(
 /// that brings the state after the last input back to the state at `split`:
 /// with `c_k = A^(N-1-k) B`, `du_k = c_k' G^-1 (-e)` where `G = sum c_k c_k'`
 /// and `e` is the gap. The changes are of the program's tolerance; inputs
-/// stay clamped to U, which the program left room for.
+/// stay clamped to U, which the program left room for. Returns the states
+/// under the inputs kept (see [`run_from`]).
 fn close_cycle(
     inputs: &mut [Vec<f64>],
     split: usize,
     chain: &Chain,
     A: &DMatrix<f64>,
     B: &DVector<f64>,
-) {
+) -> Vec<Vec<f64>> {
     let n = inputs.len();
     if split >= n {
-        return;
+        return run_from(chain.init, inputs, A, B);
     }
     let d = chain.input.dims();
     let r = chain.order;
-    let gap = |inputs: &[Vec<f64>]| {
-        let states = run_from(chain.init, inputs, A, B);
+    // c_k = A^(n-1-k) B for k = split..n and their Gramian, the same every round.
+    let mut columns = Vec::with_capacity(n - split);
+    let mut c = B.clone();
+    for _ in split..n {
+        columns.push(c.clone());
+        c = A * c;
+    }
+    columns.reverse();
+    let gram = columns
+        .iter()
+        .fold(DMatrix::<f64>::zeros(r, r), |g, c| g + c * c.transpose());
+    let Some(inverse) = gram.try_inverse() else {
+        return run_from(chain.init, inputs, A, B);
+    };
+    let gap = |states: &[Vec<f64>]| {
         states[n]
             .iter()
             .zip(&states[split])
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max)
     };
+    let mut states = run_from(chain.init, inputs, A, B);
     for _ in 0..2 {
         let before = inputs.to_vec();
-        let gap_before = gap(inputs);
-        let states = run_from(chain.init, inputs, A, B);
-        // c_k for k = n-1 down to split.
-        let mut columns = Vec::with_capacity(n - split);
-        let mut c = B.clone();
-        for _ in split..n {
-            columns.push(c.clone());
-            c = A * c;
-        }
-        columns.reverse();
-        let gram = columns
-            .iter()
-            .fold(DMatrix::<f64>::zeros(r, r), |g, c| g + c * c.transpose());
-        let Some(inverse) = gram.try_inverse() else {
-            return;
-        };
         for j in 0..d {
             let gap = DVector::from_iterator(
                 r,
@@ -879,13 +866,16 @@ fn close_cycle(
                 *u = (*u + c.dot(&w)).clamp(chain.input.lo[j], chain.input.hi[j]);
             }
         }
+        let next = run_from(chain.init, inputs, A, B);
         // An ill-conditioned Gramian (high orders) may make it worse.
-        let after = gap(inputs);
-        if after.is_nan() || after >= gap_before {
+        let (after, before_gap) = (gap(&next), gap(&states));
+        if after.is_nan() || after >= before_gap {
             inputs.clone_from_slice(&before);
-            return;
+            return states;
         }
+        states = next;
     }
+    states
 }
 
 /// One axis's linear program over block inputs `u_0..u_(N-1)` and states
@@ -986,18 +976,9 @@ impl AxisProgram<'_> {
         let mut p_triplets: Vec<(usize, usize, f64)> = (0..n).map(|k| (k, k, 1e-2)).collect();
         let p = csc(vars, vars, &mut p_triplets);
         let q = vec![0.0; vars];
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(SOLVER_ITERATIONS)
-            .build()
-            .ok()?;
-        let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
-        solver.solve();
-        if solver.solution.status != SolverStatus::Solved {
-            return None;
-        }
-        let inputs = solver.solution.x[..n].to_vec();
-        inputs.iter().all(|v| v.is_finite()).then_some(inputs)
+        let mut x = solve(&p, &q, &a, &b, &cones, SOLVER_ITERATIONS)?;
+        x.truncate(n);
+        Some(x)
     }
 }
 
@@ -1008,6 +989,23 @@ mod tests {
 
     fn boxed(lo: &[f64], hi: &[f64]) -> BoxRegion {
         BoxRegion::new(lo.to_vec(), hi.to_vec())
+    }
+
+    /// Integer obstacles, each a lower corner and a size, in [-10, 10]^2.
+    fn free_space(obstacles: &[(Vec<i32>, Vec<i32>)]) -> FreeSpace {
+        let obstacles = obstacles
+            .iter()
+            .map(|(lo, size)| {
+                let lo: Vec<f64> = lo.iter().map(|&v| v as f64).collect();
+                let hi: Vec<f64> = lo.iter().zip(size).map(|(l, s)| l + *s as f64).collect();
+                BoxRegion::new(lo, hi)
+            })
+            .collect();
+        FreeSpace {
+            workspace: boxed(&[-10.0, -10.0], &[10.0, 10.0]),
+            obstacles,
+            regions: vec![],
+        }
     }
 
     proptest! {
@@ -1067,19 +1065,7 @@ mod tests {
             ),
             seed in proptest::collection::vec(-9i32..=9, 2),
         ) {
-            let obstacles: Vec<BoxRegion> = obstacles
-                .iter()
-                .map(|(lo, size)| {
-                    let lo: Vec<f64> = lo.iter().map(|&v| v as f64).collect();
-                    let hi: Vec<f64> = lo.iter().zip(size).map(|(l, s)| l + *s as f64).collect();
-                    BoxRegion::new(lo, hi)
-                })
-                .collect();
-            let free = FreeSpace {
-                workspace: boxed(&[-10.0, -10.0], &[10.0, 10.0]),
-                obstacles,
-                regions: vec![],
-            };
+            let free = free_space(&obstacles);
             let keep = 0.25;
             let point: Vec<f64> = seed.iter().map(|&v| v as f64 + 0.5).collect();
             let seed = BoxRegion::new(point.clone(), point);
@@ -1113,19 +1099,7 @@ mod tests {
                 0..5,
             ),
         ) {
-            let obstacles: Vec<BoxRegion> = obstacles
-                .iter()
-                .map(|(lo, size)| {
-                    let lo: Vec<f64> = lo.iter().map(|&v| v as f64).collect();
-                    let hi: Vec<f64> = lo.iter().zip(size).map(|(l, s)| l + *s as f64).collect();
-                    BoxRegion::new(lo, hi)
-                })
-                .collect();
-            let free = FreeSpace {
-                workspace: boxed(&[-10.0, -10.0], &[10.0, 10.0]),
-                obstacles,
-                regions: vec![],
-            };
+            let free = free_space(&obstacles);
             let start = boxed(&[-6.0, -6.0], &[6.0, 6.0]);
             if let Some(carved) = free.carve(start.clone(), 0.5) {
                 prop_assert!(free.admits(&carved, &start, 0.5), "{carved:?}");

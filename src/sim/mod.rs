@@ -377,6 +377,21 @@ fn earliest_start(pieces: &[Piece], i: usize, u: &Shape, share: f64, blending: &
         .unwrap_or(no_overlap)
 }
 
+/// One period of every axis of the chain: `x+ = A x + B u` per axis, on a
+/// state in the benchmark layout (`x[i * d + j]`).
+fn step(x: &[f64], u: &[f64], A: &DMatrix<f64>, B: &DVector<f64>) -> Vec<f64> {
+    let (d, r) = (u.len(), B.len());
+    let mut next = vec![0.0; d * r];
+    for j in 0..d {
+        let axis = DVector::from_iterator(r, (0..r).map(|i| x[i * d + j]));
+        let stepped = A * axis + B * u[j];
+        for i in 0..r {
+            next[i * d + j] = stepped[i];
+        }
+    }
+    next
+}
+
 /// Saturates an input to U (exactly, for a box).
 fn saturate(u: &mut [f64], set: &Shape) {
     match set {
@@ -687,15 +702,7 @@ pub fn simulate(
         }
         saturate(&mut input, u);
         states.push(x.clone());
-        // Step each axis of the chain.
-        let mut next = vec![0.0; d * order];
-        for j in 0..d {
-            let axis = DVector::from_iterator(order, (0..order).map(|i| x[i * d + j]));
-            let stepped = &A * axis + &B * input[j];
-            for i in 0..order {
-                next[i * d + j] = stepped[i];
-            }
-        }
+        let mut next = step(&x, &input, &A, &B);
         if options.disturbance > 0.0 {
             for v in next.iter_mut() {
                 *v += options.disturbance * noise();

@@ -54,9 +54,16 @@ pub struct TrajectoryCheck {
 }
 
 impl TrajectoryCheck {
-    /// Whether the run is verified: no violation and the formula holds.
+    /// Whether nothing failed: no violation, and the formula does not fail
+    /// (it may not have been evaluated).
     pub fn passed(&self) -> bool {
         self.violations.is_empty() && self.formula_holds != Some(false)
+    }
+
+    /// Whether the run is verified: nothing failed, the formula was
+    /// evaluated and holds, and the last cycle ends where it began.
+    pub fn verified(&self) -> bool {
+        self.passed() && self.formula_holds == Some(true) && self.periodic
     }
 }
 
