@@ -2,7 +2,7 @@
 //! and an iterative Tarjan SCC decomposition; used by `automaton` and `product`.
 //!
 //! Iterative because petgraph's `tarjan_scc` recurses and overflows the stack
-//! near 1e5 nodes.
+//! near 1e5 nodes; its `kosaraju_scc` is 3x slower (CRATES.md has the figures).
 
 /// A directed graph on nodes `0..n`, in compressed sparse row form.
 #[derive(Clone, Debug, Default)]
@@ -158,5 +158,98 @@ mod tests {
         let c = tarjan(&g, [0]);
         assert_eq!(c.count, 1);
         assert!(reachable(&g, 0).iter().all(|&r| r));
+    }
+
+    /// The measurement behind keeping this module instead of petgraph (see
+    /// CRATES.md): `cargo test --release --lib scc::tests::against_petgraph
+    /// -- --ignored --nocapture` prints one row per graph.
+    #[test]
+    #[ignore = "a measurement, not a check; run it by name"]
+    fn against_petgraph() {
+        use petgraph::csr::Csr;
+        use std::time::Instant;
+
+        fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+            let mut best = f64::INFINITY;
+            let mut out = None;
+            for _ in 0..runs {
+                let start = Instant::now();
+                let value = f();
+                best = best.min(start.elapsed().as_secs_f64() * 1e3);
+                out = Some(value);
+            }
+            (best, out.expect("at least one run"))
+        }
+
+        // A product-like graph: n nodes, out-degree 4, local edges with a
+        // few long jumps, as cells times automaton states give.
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        println!(
+            "graph                 nodes     edges   ours ms  kosaraju ms  tarjan ms  csr build ms  graph build ms"
+        );
+        for (name, n) in [
+            ("chain", 200_000),
+            ("product", 200_000),
+            ("product", 1_000_000),
+        ] {
+            let adjacency: Vec<Vec<usize>> = (0..n)
+                .map(|v| {
+                    if name == "chain" {
+                        return vec![(v + 1) % n];
+                    }
+                    (0..4)
+                        .map(|k| {
+                            let r = next() as usize;
+                            if k == 3 {
+                                r % n
+                            } else {
+                                (v + 1 + r % 16) % n
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let edges: usize = adjacency.iter().map(Vec::len).sum();
+            let ours = Graph::from_adjacency(&adjacency);
+            let (ours_ms, c) = best_of(3, || tarjan(&ours, 0..n));
+            let mut sorted: Vec<(u32, u32)> = adjacency
+                .iter()
+                .enumerate()
+                .flat_map(|(v, s)| s.iter().map(move |&w| (v as u32, w as u32)))
+                .collect();
+            sorted.sort_unstable();
+            sorted.dedup();
+            let (build_ms, csr) = best_of(3, || {
+                Csr::<(), (), petgraph::Directed, u32>::from_sorted_edges(&sorted).unwrap()
+            });
+            // Csr has no incoming edges, which Kosaraju needs: it runs on Graph.
+            let (graph_ms, graph) = best_of(3, || {
+                petgraph::Graph::<(), (), petgraph::Directed, u32>::from_edges(&sorted)
+            });
+            let (kosaraju_ms, k) = best_of(3, || petgraph::algo::kosaraju_scc(&graph));
+            // petgraph's Tarjan recurses once per node on a path: a chain of
+            // 2e5 nodes overflows a 2 MiB thread stack, so it gets 4 GiB here.
+            let (tarjan_ms, t) = std::thread::scope(|scope| {
+                std::thread::Builder::new()
+                    .stack_size(4 << 30)
+                    .spawn_scoped(scope, || {
+                        best_of(3, || petgraph::algo::tarjan_scc(&csr).len())
+                    })
+                    .expect("thread starts")
+                    .join()
+                    .expect("tarjan_scc finishes")
+            });
+            assert_eq!(k.len(), c.count);
+            assert_eq!(t, c.count);
+            println!(
+                "{name:<16} {n:>10} {edges:>9} {ours_ms:>9.1} {kosaraju_ms:>12.1} {tarjan_ms:>10.1} {build_ms:>13.1} {graph_ms:>15.1}"
+            );
+        }
     }
 }
