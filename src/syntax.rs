@@ -246,6 +246,13 @@ pub enum SpecErrorKind {
     TooLarge,
     /// A JSON document that is malformed or does not follow the version-0 format.
     Json,
+    /// A timed operator's interval that is empty, negative or not finite,
+    /// such as `F[5, 1] goal`.
+    BadInterval,
+    /// A timed operator where it has no meaning here: inside another
+    /// operator, such as `G (a -> F[0, 5] b)`, or where only untimed LTL is
+    /// read (`translate`).
+    TimedUnsupported,
 }
 
 /// One diagnostic: what, where, and how to fix it.

@@ -182,6 +182,7 @@ fn problem() -> impl Strategy<Value = Problem> {
                     obstacles,
                     init,
                     formula,
+                    timed: vec![],
                 }
             })
     })

@@ -123,6 +123,7 @@ fn build(
         period: Some(0.05),
         workspace: Shape::Box(BoxRegion::new(vec![0.0; d], vec![4.0; d])),
         formula: formula(&goal_names, &obstacle_names),
+        timed: vec![],
         regions,
         obstacles,
         init,

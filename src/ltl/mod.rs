@@ -16,14 +16,17 @@
 mod lasso;
 mod nnf;
 pub(crate) mod parse;
+mod timed;
 
 /// The diagnostics of formulas, shared with `spec` (both parse over `syntax`).
 pub use crate::syntax::{Span, SpecError, SpecErrorKind, SpecErrors};
 pub use lasso::{Lasso, Letter};
 pub use nnf::{negation_normal_form, simplify};
 pub use parse::{
-    expanded_size, parse, parse_named, parse_tokens, ParsedFormula, MAX_DEPTH, MAX_EXPANDED,
+    expanded_size, parse, parse_named, parse_task, parse_tokens, ParsedFormula, MAX_DEPTH,
+    MAX_EXPANDED,
 };
+pub use timed::{display_task, Timed, Window};
 
 use std::collections::BTreeSet;
 use std::fmt;

@@ -1,7 +1,7 @@
 //! Recursive-descent parser for LTL in Spot and SPIN syntax, over the shared
 //! token stream; precedence follows the table in the module docs.
 
-use super::Formula;
+use super::{Formula, Timed, Window};
 use crate::syntax::{
     lex, Span, Spanned, SpecError, SpecErrorKind, SpecErrors, Token, FORMULA_WORDS, KEYWORDS,
     NEXT_REASON,
@@ -62,15 +62,17 @@ pub fn expanded_size(f: &Formula) -> u64 {
 /// A parsed formula with the places where its propositions occur.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParsedFormula {
-    /// The formula.
+    /// The untimed formula (`true` when the task has only timed conjuncts).
     pub formula: Formula,
+    /// The timed conjuncts (`F[a, b] p`, ...) beside it, with their spans.
+    pub timed: Vec<(Timed, Span)>,
     /// Each occurrence of an atomic proposition with its span.
     pub atoms: Vec<(String, Span)>,
     /// The span of the whole formula.
     pub span: Span,
 }
 
-/// Parses a whole string as one formula.
+/// Parses a whole string as one untimed formula.
 ///
 /// # Example
 /// ```
@@ -81,8 +83,28 @@ pub fn parse(src: &str) -> Result<Formula, SpecErrors> {
     parse_named("<formula>", src).map(|p| p.formula)
 }
 
-/// Parses a whole string as one formula, naming the source `name` in errors.
+/// Parses a whole string as one untimed formula, naming the source `name` in
+/// errors: a timed operator is an error here.
 pub fn parse_named(name: &str, src: &str) -> Result<ParsedFormula, SpecErrors> {
+    let parsed = parse_task(name, src)?;
+    match parsed.timed.first() {
+        None => Ok(parsed),
+        Some((_, span)) => Err(SpecErrors::new(
+            name,
+            src,
+            vec![SpecError::new(
+                SpecErrorKind::TimedUnsupported,
+                span.clone(),
+                "a timed operator has no automaton: only untimed LTL is read here",
+            )
+            .with_help("drop the interval (`F goal`), or give the task to `check` or `synth` in a spec file or with --formula")],
+        )),
+    }
+}
+
+/// Parses a whole string as a task: an untimed formula with timed
+/// conjuncts beside it, naming the source `name` in errors.
+pub fn parse_task(name: &str, src: &str) -> Result<ParsedFormula, SpecErrors> {
     let tokens = lex(src);
     let mut pos = 0;
     let result =
@@ -114,8 +136,10 @@ pub fn parse_tokens(
         src_len,
         depth: 0,
         atoms: Vec::new(),
+        timed: Vec::new(),
     };
     let formula = parser.equivalence()?;
+    let (formula, timed) = split_timed(formula, parser.timed)?;
     *pos = parser.pos;
     let end = tokens[..parser.pos].last().map_or(start, |t| t.span.end);
     // Plain formulas expand to at most about twice their size; refuse only
@@ -131,9 +155,82 @@ pub fn parse_tokens(
     }
     Ok(ParsedFormula {
         formula,
+        timed,
         atoms: parser.atoms,
         span: start..end.max(start),
     })
+}
+
+/// The parser stands each timed operator in the tree as an atom with this
+/// prefix and its index; the spelling cannot be a region name (no name
+/// holds a NUL), and `split_timed` removes every one before the tree leaves
+/// the parser.
+const TIMED_MARK: &str = "\0timed";
+
+fn timed_index(f: &Formula) -> Option<usize> {
+    match f {
+        Formula::Atom(name) => name.strip_prefix(TIMED_MARK)?.parse().ok(),
+        _ => None,
+    }
+}
+
+/// Takes the timed operators out of the top-level conjunction (a negated
+/// `F[a, b]` or `G[a, b]` is turned into the other); one anywhere else is
+/// an error at its place.
+fn split_timed(
+    formula: Formula,
+    found: Vec<(Timed, Span)>,
+) -> Result<(Formula, Vec<(Timed, Span)>), SpecError> {
+    if found.is_empty() {
+        return Ok((formula, vec![]));
+    }
+    fn conjuncts(f: Formula, out: &mut Vec<Formula>) {
+        match f {
+            Formula::And(parts) => parts.into_iter().for_each(|p| conjuncts(p, out)),
+            other => out.push(other),
+        }
+    }
+    let mut parts = Vec::new();
+    conjuncts(formula, &mut parts);
+    let mut slots: Vec<Option<(Timed, Span)>> = found.into_iter().map(Some).collect();
+    let mut timed = Vec::new();
+    let mut untimed = Vec::new();
+    for part in parts {
+        let (index, negated) = match &part {
+            Formula::Not(inner) => (timed_index(inner), true),
+            other => (timed_index(other), false),
+        };
+        let Some(k) = index else {
+            untimed.push(part);
+            continue;
+        };
+        let (t, span) = slots[k].take().expect("each timed operator stands once in the tree");
+        if !negated {
+            timed.push((t, span));
+            continue;
+        }
+        match t.negated() {
+            Some(t) => timed.push((t, span)),
+            None => {
+                return Err(SpecError::new(
+                    SpecErrorKind::TimedUnsupported,
+                    span,
+                    "a negated timed until is not supported",
+                )
+                .with_help("state what must hold instead, for example with `G[a, b]` and `F[a, b]`"))
+            }
+        }
+    }
+    if let Some((_, span)) = slots.into_iter().flatten().next() {
+        return Err(SpecError::new(
+            SpecErrorKind::TimedUnsupported,
+            span,
+            "a timed operator may stand only as a conjunct of the whole task, not inside another operator",
+        )
+        .with_help("write it beside the rest, as in `G F home & F[0, 30] goal`"));
+    }
+    timed.sort_by_key(|(_, span)| span.start);
+    Ok((Formula::and(untimed), timed))
 }
 
 /// Maps each spelling of an operator to one canonical spelling.
@@ -162,6 +259,7 @@ struct Parser<'a> {
     src_len: usize,
     depth: usize,
     atoms: Vec<(String, Span)>,
+    timed: Vec<(Timed, Span)>,
 }
 
 impl Parser<'_> {
@@ -178,6 +276,99 @@ impl Parser<'_> {
         };
         let canonical = canonical_operator(text)?;
         options.contains(&text).then_some(canonical)
+    }
+
+    /// Whether the token after the next one opens an interval (`U[`).
+    fn next_is_window(&self) -> bool {
+        matches!(
+            self.tokens.get(self.pos + 1).map(|t| &t.token),
+            Some(Token::Symbol("["))
+        )
+    }
+
+    /// Whether the next token opens an interval (after `F` or `G`).
+    fn next_is_window_here(&self) -> bool {
+        matches!(self.peek(), Some(Token::Symbol("[")))
+    }
+
+    /// The end of the last token read.
+    fn last_end(&self) -> usize {
+        self.pos
+            .checked_sub(1)
+            .and_then(|k| self.tokens.get(k))
+            .map_or(self.src_len, |t| t.span.end)
+    }
+
+    /// Window ::= '[' Number ',' Number ']', closed, in seconds, 0 <= a <= b.
+    fn window(&mut self) -> Result<Window, SpecError> {
+        let start = self.here().start;
+        let bound = |parser: &mut Self, after: &str| -> Result<f64, SpecError> {
+            match parser.peek().cloned() {
+                Some(Token::Number(x)) => {
+                    parser.pos += 1;
+                    Ok(x)
+                }
+                _ => Err(SpecError::new(
+                    SpecErrorKind::Syntax,
+                    parser.here(),
+                    format!("expected a time in seconds {after}"),
+                )
+                .with_help("a timed operator reads `F[a, b] p`, with 0 <= a <= b in seconds")),
+            }
+        };
+        self.pos += 1; // `[`
+        let from = bound(self, "after `[`")?;
+        self.expect(",", "between the bounds of the interval")?;
+        let to = bound(self, "after `,`")?;
+        self.expect("]", "to close the interval")?;
+        let span = start..self.last_end();
+        let bad = |message: String| {
+            Err(SpecError::new(SpecErrorKind::BadInterval, span.clone(), message)
+                .with_help("a timed operator reads `F[a, b] p`, with 0 <= a <= b finite seconds from the start of the run"))
+        };
+        if !from.is_finite() || !to.is_finite() {
+            return bad("the interval's bounds must be finite".into());
+        }
+        if from < 0.0 {
+            return bad(format!("the interval begins at {from}, before the start of the run"));
+        }
+        if to < from {
+            return bad(format!("empty interval: it ends at {to}, before it begins at {from}"));
+        }
+        Ok(Window { from, to })
+    }
+
+    fn expect(&mut self, symbol: &str, why: &str) -> Result<(), SpecError> {
+        match self.peek() {
+            Some(Token::Symbol(s)) if *s == symbol => {
+                self.pos += 1;
+                Ok(())
+            }
+            _ => Err(SpecError::new(
+                SpecErrorKind::Syntax,
+                self.here(),
+                format!("expected `{symbol}` {why}"),
+            )),
+        }
+    }
+
+    /// The operand of a timed operator: a formula over regions only.
+    fn region_formula(&self, f: Formula, span: &Span) -> Result<Formula, SpecError> {
+        if f.is_propositional() && !f.atoms().iter().any(|a| a.starts_with(TIMED_MARK)) {
+            return Ok(f);
+        }
+        Err(SpecError::new(
+            SpecErrorKind::TimedUnsupported,
+            span.clone(),
+            "the operand of a timed operator must be a formula over regions, without temporal operators",
+        )
+        .with_help("write `F[0, 10] (a | b)`; nest tasks in the untimed part instead"))
+    }
+
+    /// Records a timed operator and gives the atom that stands for it.
+    fn stand_in(&mut self, timed: Timed, span: Span) -> Formula {
+        self.timed.push((timed, span));
+        Formula::Atom(format!("{TIMED_MARK}{}", self.timed.len() - 1))
     }
 
     fn here(&self) -> Span {
@@ -258,8 +449,25 @@ impl Parser<'_> {
 
     fn binary(&mut self) -> Result<Formula, SpecError> {
         self.enter()?;
+        let left_start = self.here().start;
         let left = self.unary()?;
         let result = match self.peek_is(&["U", "R", "V", "W", "M"]) {
+            Some("U") if self.next_is_window() => {
+                self.pos += 1;
+                let window = self.window()?;
+                let right = self.binary()?;
+                let span = left_start..self.last_end();
+                let hold = self.region_formula(left, &span)?;
+                let reach = self.region_formula(right, &span)?;
+                self.stand_in(
+                    Timed::Until {
+                        window,
+                        hold,
+                        reach,
+                    },
+                    span,
+                )
+            }
             Some(op) => {
                 self.pos += 1;
                 let right = Box::new(self.binary()?);
@@ -289,7 +497,22 @@ impl Parser<'_> {
             )
             .with_help(NEXT_REASON));
         }
+        let op_start = self.here().start;
         self.pos += 1;
+        if op != "!" && self.next_is_window_here() {
+            let window = self.window()?;
+            self.enter()?;
+            let operand = self.unary()?;
+            self.depth -= 1;
+            let span = op_start..self.last_end();
+            let what = self.region_formula(operand, &span)?;
+            let timed = if op == "G" {
+                Timed::Always { window, what }
+            } else {
+                Timed::Eventually { window, what }
+            };
+            return Ok(self.stand_in(timed, span));
+        }
         self.enter()?;
         let operand = Box::new(self.unary()?);
         self.depth -= 1;

@@ -252,6 +252,7 @@ impl Reader<'_> {
             obstacles,
             init,
             formula: ltl::surveillance(&goal_names, &obstacle_names),
+            timed: vec![],
         })
     }
 }

@@ -15,7 +15,7 @@ pub use printer::print;
 use std::path::Path;
 
 use crate::geometry::Shape;
-use crate::ltl::{self, Formula};
+use crate::ltl::{self, Formula, Timed};
 use crate::syntax::did_you_mean;
 
 /// A named region of the workspace.
@@ -47,14 +47,22 @@ pub struct Problem {
     /// Initial state, length `dims * order`, index `i * dims + j` for the i-th
     /// derivative of coordinate j.
     pub init: Vec<f64>,
-    /// The task, over region and obstacle names.
+    /// The task, over region and obstacle names (its untimed part).
     pub formula: Formula,
+    /// The task's timed conjuncts (`F[0, 30] goal`), beside `formula`.
+    pub timed: Vec<Timed>,
 }
 
 impl Problem {
     /// The start position (the first `dims` entries of the state).
     pub fn start(&self) -> &[f64] {
         &self.init[..self.dims]
+    }
+
+    /// The whole task as the spec language writes it: the untimed formula
+    /// and the timed conjuncts.
+    pub fn task(&self) -> String {
+        ltl::display_task(&self.formula, &self.timed)
     }
 
     /// Whether every derivative of the initial state is zero.
@@ -75,6 +83,9 @@ impl Problem {
     /// conjuncts `G !o` or `G !(o1 | o2 ...)` over obstacles only (which the
     /// hard constraints imply anyway).
     pub fn has_benchmark_formula(&self) -> bool {
+        if !self.timed.is_empty() {
+            return false;
+        }
         let conjuncts: Vec<&Formula> = match &self.formula {
             Formula::And(parts) => parts.iter().collect(),
             Formula::True => Vec::new(),
@@ -113,13 +124,14 @@ impl Problem {
     /// The same world with another task, parsed from `text` (Spot or SPIN syntax);
     /// every proposition must name a region or obstacle.
     pub fn with_formula(&self, text: &str) -> Result<Problem, SpecErrors> {
-        let parsed = ltl::parse::parse_named("--formula", text)?;
+        let parsed = ltl::parse_task("--formula", text)?;
         let errors = self.unknown_atoms(&parsed.atoms);
         if !errors.is_empty() {
             return Err(SpecErrors::new("--formula", text, errors));
         }
         Ok(Problem {
             formula: parsed.formula,
+            timed: parsed.timed.into_iter().map(|(t, _)| t).collect(),
             ..self.clone()
         })
     }

@@ -628,10 +628,12 @@ impl Parser {
             obstacles,
             init: init.unwrap_or_default(),
             formula: Formula::True,
+            timed: vec![],
         };
         if let Some(spec) = draft.spec {
             errors.extend(problem.unknown_atoms(&spec.atoms));
             problem.formula = spec.formula;
+            problem.timed = spec.timed.into_iter().map(|(t, _)| t).collect();
         }
         let complete = errors
             .iter()

@@ -33,7 +33,7 @@ pub fn print(p: &Problem) -> String {
         &p.init[..]
     };
     out.push_str(&format!("init {}\n", vector(init)));
-    out.push_str(&format!("spec {}\n", p.formula));
+    out.push_str(&format!("spec {}\n", p.task()));
     out
 }
 

@@ -103,6 +103,7 @@ pub fn generate(conf: &TrialConf, seed: u64, index: usize) -> Problem {
             y_half.clone(),
         )),
         formula: ltl::surveillance(&goal_names, &obstacle_names),
+        timed: vec![],
         regions,
         obstacles: obstacle_regions,
         init,

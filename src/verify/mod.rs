@@ -6,9 +6,11 @@ mod certificate;
 mod grid;
 mod run;
 mod tableau;
+mod timed;
 mod trajectory;
 
 pub use certificate::{verify_certificate, CertificateCheck};
 pub use run::{verify_run_report, RunCheck};
 pub use tableau::exists_accepting_run;
+pub use timed::DeadlineCheck;
 pub use trajectory::{verify_trajectory, Stepping, TrajectoryCheck, Violation};

@@ -9,6 +9,8 @@ use crate::geometry::{euclidean, Shape};
 use crate::ltl::{Lasso, Letter};
 use crate::spec::Problem;
 
+use super::timed::{check_deadlines, first_visits, DeadlineCheck};
+
 /// How consecutive rows must follow from each other.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -51,6 +53,12 @@ pub struct TrajectoryCheck {
     /// position.
     #[serde(default)]
     pub clearance: Option<f64>,
+    /// Each timed conjunct of the task, checked on the trajectory.
+    #[serde(default)]
+    pub deadlines: Vec<DeadlineCheck>,
+    /// The first time (seconds) each region the task names holds a sample.
+    #[serde(default)]
+    pub first_visits: Vec<(String, f64)>,
 }
 
 impl TrajectoryCheck {
@@ -61,9 +69,13 @@ impl TrajectoryCheck {
     }
 
     /// Whether the run is verified: nothing failed, the formula was
-    /// evaluated and holds, and the last cycle ends where it began.
+    /// evaluated and holds, every timed conjunct holds, and the last cycle
+    /// ends where it began.
     pub fn verified(&self) -> bool {
-        self.passed() && self.formula_holds == Some(true) && self.periodic
+        self.passed()
+            && self.formula_holds == Some(true)
+            && self.periodic
+            && self.deadlines.iter().all(|d| d.holds)
     }
 }
 
@@ -142,6 +154,8 @@ pub fn verify_trajectory(
             all_visited_at: vec![],
             cycle_time: None,
             clearance: None,
+            deadlines: vec![],
+            first_visits: vec![],
         };
     }
     if let Some(first) = states.first() {
@@ -202,6 +216,7 @@ pub fn verify_trajectory(
             }
         }
     }
+    let positions: Vec<&[f64]> = states.iter().map(|x| &x[..d]).collect();
     let atoms = problem.formula.atoms();
     let labels: Vec<Letter> = states
         .iter()
@@ -277,6 +292,8 @@ pub fn verify_trajectory(
         all_visited_at,
         cycle_time,
         clearance: clearance(problem, states),
+        deadlines: check_deadlines(problem, &positions, dt),
+        first_visits: first_visits(problem, &positions, dt),
     }
 }
 
