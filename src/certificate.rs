@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::abstraction::Cell;
+use crate::geometry::BoxRegion;
 use crate::product::Realizability;
 use crate::spec::Problem;
 
@@ -76,6 +77,20 @@ pub enum Refutation {
     ObstacleRequired {
         /// The obstacle.
         obstacle: String,
+    },
+    /// A timed conjunct needs a region sooner than any run can get there.
+    /// From rest with |u_j| <= umax_j, axis j moves at most umax_j t^r / r!
+    /// by time t, so until `by` the position stays in `reach`; inside it,
+    /// `certificate` refutes the untimed task the conjunct needs by then.
+    DeadlineUnreachable {
+        /// The timed conjunct, as the spec language writes it.
+        constraint: String,
+        /// The time by which it needs its region (seconds).
+        by: f64,
+        /// A box holding every position reachable by then, inside Y.
+        reach: BoxRegion,
+        /// The refutation of the untimed task in the world cut to `reach`.
+        certificate: Box<Certificate>,
     },
     /// No accepting cycle among the product states reachable from the start.
     NoAcceptingCycle {
@@ -156,7 +171,7 @@ impl Certificate {
         Certificate {
             version: CERTIFICATE_VERSION,
             verdict: verdict.verdict(),
-            formula: problem.formula.to_string(),
+            formula: problem.task(),
             witness,
             refutation,
         }

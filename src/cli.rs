@@ -406,9 +406,12 @@ fn check(
     let p = load_with_formula(problem)?;
     let options = decide_options(limits)?;
     let started = Instant::now();
-    let (verdict, stats) = product::decide(&p, &options);
+    let (verdict, stats, run) = crate::synth::check(&p, &options);
     let elapsed = started.elapsed();
-    let reason = product::reason(&verdict, &p);
+    let reason = match &run {
+        Some(run) => run.reason.clone(),
+        None => product::reason(&verdict, &p),
+    };
     if json {
         let unknown = match &verdict {
             crate::product::Realizability::Unknown(why) => Some(why.kind()),
@@ -418,7 +421,7 @@ fn check(
             "verdict": verdict.verdict(),
             "unknown": unknown,
             "reason": reason,
-            "formula": p.formula.to_string(),
+            "formula": p.task(),
             "stats": stats,
             "seconds": elapsed.as_secs_f64(),
         });
@@ -427,9 +430,15 @@ fn check(
         say(&format!("{}\n{reason}\n", verdict.verdict()));
     }
     if let Some(path) = certificate {
-        let cert = crate::certificate::Certificate::new(&p, &verdict);
-        let text =
-            serde_json::to_string_pretty(&cert).map_err(|e| Failure::Internal(e.to_string()))?;
+        // A timed task is proven realizable by its run: the evidence is
+        // the run report, which `verify` checks like `synth -o`'s.
+        let text = match &run {
+            Some(run) if run.verified() => serde_json::to_string_pretty(
+                &crate::report::run_report(&p, run, crate::control::Model::Euler),
+            ),
+            _ => serde_json::to_string_pretty(&crate::certificate::Certificate::new(&p, &verdict)),
+        }
+        .map_err(|e| Failure::Internal(e.to_string()))?;
         save(path, text.as_bytes())?;
     }
     Ok(verdict.verdict().exit_code())
@@ -547,6 +556,12 @@ fn translate(
         (Some(text), None) => (crate::ltl::parse_named("<formula>", &text)?.formula, text),
         (None, Some(path)) => {
             let p = load(path)?;
+            if let Some(t) = p.timed.first() {
+                return Err(Failure::BadInput(format!(
+                    "error: {}: the task's timed conjunct `{t}` has no automaton; translate reads untimed LTL",
+                    path.display()
+                )));
+            }
             (p.formula.clone(), p.formula.to_string())
         }
         _ => {
@@ -858,9 +873,29 @@ fn summary(run: &crate::synth::Run) -> String {
                 "clearance: at least {clearance:.4} from every obstacle\n"
             ));
         }
+        for d in &c.deadlines {
+            out.push_str(&format!(
+                "deadline: {} {}\n",
+                d.constraint,
+                match (d.holds, d.met_at) {
+                    (true, Some(t)) => format!("met at {t:.2} s"),
+                    (true, None) => "holds throughout".to_string(),
+                    (false, _) => format!("MISSED: {}", d.why.as_deref().unwrap_or("not met")),
+                }
+            ));
+        }
+        if !c.deadlines.is_empty() && !c.first_visits.is_empty() {
+            let visits: Vec<String> = c
+                .first_visits
+                .iter()
+                .map(|(name, t)| format!("{name} {t:.2} s"))
+                .collect();
+            out.push_str(&format!("first visits: {}\n", visits.join(", ")));
+        }
+        let deadlines_met = c.deadlines.iter().all(|d| d.holds);
         out.push_str(&format!(
-            "verification: {} ({} violations, formula {})\n",
-            match (c.passed(), c.formula_holds, c.periodic) {
+            "verification: {} ({} violations, formula {}{})\n",
+            match (c.passed() && deadlines_met, c.formula_holds, c.periodic) {
                 (true, Some(true), true) => "passed",
                 (true, _, _) => "incomplete",
                 (false, _, _) => "FAILED",
@@ -870,6 +905,11 @@ fn summary(run: &crate::synth::Run) -> String {
                 Some(true) => "holds",
                 Some(false) => "does not hold",
                 None => "not evaluated",
+            },
+            match (c.deadlines.is_empty(), deadlines_met) {
+                (true, _) => "",
+                (false, true) => ", every deadline met",
+                (false, false) => ", a deadline missed",
             }
         ));
     }

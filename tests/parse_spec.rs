@@ -6,7 +6,7 @@ mod common;
 
 use chainsynth::geometry::{BoxRegion, Polytope, Shape};
 use chainsynth::ltl::Formula;
-use chainsynth::product::{decide, DecideOptions, Realizability};
+use chainsynth::product::{DecideOptions, Realizability};
 use chainsynth::spec::{self, Problem, Region};
 use proptest::prelude::*;
 
@@ -32,7 +32,7 @@ fn shipped_specs_parse_and_get_their_stated_answers() {
             .lines()
             .find_map(|l| l.strip_prefix("# expect: "))
             .unwrap_or_else(|| panic!("{} has no `# expect:` line", f.display()));
-        let (verdict, _) = decide(&p, &DecideOptions::default());
+        let (verdict, _, _) = chainsynth::synth::check(&p, &DecideOptions::default());
         let got = match verdict {
             Realizability::Realizable(_) => "REALIZABLE",
             Realizability::Unrealizable(_) => "UNREALIZABLE",

@@ -204,7 +204,9 @@ fn split_timed(
             untimed.push(part);
             continue;
         };
-        let (t, span) = slots[k].take().expect("each timed operator stands once in the tree");
+        let (t, span) = slots[k]
+            .take()
+            .expect("each timed operator stands once in the tree");
         if !negated {
             timed.push((t, span));
             continue;
@@ -217,7 +219,9 @@ fn split_timed(
                     span,
                     "a negated timed until is not supported",
                 )
-                .with_help("state what must hold instead, for example with `G[a, b]` and `F[a, b]`"))
+                .with_help(
+                    "state what must hold instead, for example with `G[a, b]` and `F[a, b]`",
+                ))
             }
         }
     }
@@ -330,10 +334,14 @@ impl Parser<'_> {
             return bad("the interval's bounds must be finite".into());
         }
         if from < 0.0 {
-            return bad(format!("the interval begins at {from}, before the start of the run"));
+            return bad(format!(
+                "the interval begins at {from}, before the start of the run"
+            ));
         }
         if to < from {
-            return bad(format!("empty interval: it ends at {to}, before it begins at {from}"));
+            return bad(format!(
+                "empty interval: it ends at {to}, before it begins at {from}"
+            ));
         }
         Ok(Window { from, to })
     }

@@ -243,6 +243,15 @@ fn goals_in_sight(
 /// Reach-or-recur formulas: the reach-mode decomposition and one search over
 /// it. Others: the full decomposition times the automaton.
 pub fn decide(problem: &Problem, options: &DecideOptions) -> (Realizability, DecisionStats) {
+    if !problem.timed.is_empty() {
+        // Never answer for part of a task: the timed conjuncts need a run.
+        return (
+            Realizability::Unknown(UnknownReason::Unsupported(
+                "the task has timed conjuncts, which `product::decide` does not read: decide it with `synth::check`".into(),
+            )),
+            DecisionStats::default(),
+        );
+    }
     let called = std::time::Instant::now();
     let (verdict, mut stats) = decide_untimed(problem, options);
     let proven = match verdict {
@@ -399,6 +408,15 @@ pub fn english_list(names: &[String]) -> String {
     }
 }
 
+fn reach_text(b: &BoxRegion) -> String {
+    let axes: Vec<String> =
+        b.lo.iter()
+            .zip(&b.hi)
+            .map(|(lo, hi)| format!("[{lo:.4}, {hi:.4}]"))
+            .collect();
+    axes.join(" x ")
+}
+
 /// The one-sentence reason for an answer.
 pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
     match verdict {
@@ -441,6 +459,23 @@ pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
             }
             Refutation::ObstacleRequired { obstacle } => {
                 format!("the formula requires visiting {obstacle}, which is an obstacle")
+            }
+            Refutation::DeadlineUnreachable { constraint, by, reach, certificate } => {
+                let inner = certificate
+                    .refutation
+                    .as_ref()
+                    .map(|r| {
+                        let cut = Problem {
+                            workspace: crate::geometry::Shape::Box(reach.clone()),
+                            ..problem.clone()
+                        };
+                        reason(&Realizability::Unrealizable(r.clone()), &cut)
+                    })
+                    .unwrap_or_default();
+                format!(
+                    "{constraint} cannot hold: until {by} s every run from rest stays in the box {} reachable with the input bound, and there {inner}",
+                    reach_text(reach)
+                )
             }
             Refutation::NoAcceptingCycle { states, cells } => format!(
                 "no run satisfies the formula: the {states} product states reachable from the start ({cells} free cells) contain no accepting cycle"

@@ -56,7 +56,7 @@ pub fn run_report(problem: &Problem, run: &Run, model: Model) -> RunReport {
         chainsynth: RunFields {
             verdict: run.verdict.verdict(),
             reason: run.reason.clone(),
-            formula: problem.formula.to_string(),
+            formula: problem.task(),
             model,
             dt: run.dt,
             hold_steps: run.hold_steps,

@@ -5,7 +5,7 @@ use crate::abstraction::Cell;
 use crate::certificate::{Certificate, CERTIFICATE_VERSION};
 use crate::certificate::{Refutation, Verdict, WitnessKind};
 use crate::geometry::{BoxRegion, Shape};
-use crate::ltl::{Formula, Lasso, Letter};
+use crate::ltl::{Formula, Lasso, Letter, Timed};
 use crate::spec::Problem;
 
 /// The outcome of checking a certificate.
@@ -227,10 +227,11 @@ fn fold_constants(f: &Formula) -> Formula {
 /// Checks the certificate of an answer about `problem`.
 pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateCheck {
     use CertificateCheck::*;
-    if cert.formula != problem.formula.to_string() {
+    if cert.formula != problem.task() {
         return Invalid(format!(
             "the certificate is for `{}`, not `{}`",
-            cert.formula, problem.formula
+            cert.formula,
+            problem.task()
         ));
     }
     if cert.version != CERTIFICATE_VERSION {
@@ -241,6 +242,9 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
     }
     let start = problem.start();
     match (cert.verdict, &cert.witness, &cert.refutation) {
+        (Verdict::Realizable, _, _) if !problem.timed.is_empty() => Invalid(
+            "a task with timed conjuncts is proven realizable by a run that meets its deadlines, not by a lasso of cells: verify the run report".into(),
+        ),
         (Verdict::Realizable, Some(w), None) => {
             let Some((y, regions, obstacles)) = box_world(problem) else {
                 return Unchecked("the world has non-box regions".into());
@@ -382,8 +386,87 @@ fn verify_refutation(problem: &Problem, r: &Refutation) -> CertificateCheck {
             }
             None => Invalid(format!("{name} is not an obstacle of the problem")),
         },
+        Refutation::DeadlineUnreachable {
+            constraint,
+            by,
+            reach,
+            certificate,
+        } => verify_deadline(problem, constraint, *by, reach, certificate),
         // The other refutations are re-decided on the full grid.
         _ => redecide(problem, false),
+    }
+}
+
+/// A deadline refutation: the conjunct is the problem's and needs its
+/// region by `by`; `reach` holds every position reachable from rest by
+/// then (recomputed here: axis j moves at most umax_j t^r / r!); and the
+/// untimed task it needs is refuted in the world cut to `reach`.
+fn verify_deadline(
+    problem: &Problem,
+    constraint: &str,
+    by: f64,
+    reach: &BoxRegion,
+    inner: &Certificate,
+) -> CertificateCheck {
+    use CertificateCheck::*;
+    let Some(t) = problem.timed.iter().find(|t| t.to_string() == constraint) else {
+        return Invalid(format!(
+            "`{constraint}` is not a timed conjunct of the task"
+        ));
+    };
+    let (needed_by, task) = match t {
+        Timed::Eventually { window, what } => (window.to, Formula::Finally(Box::new(what.clone()))),
+        Timed::Always { window, what } => (window.from, Formula::Finally(Box::new(what.clone()))),
+        Timed::Until {
+            window,
+            hold,
+            reach,
+        } => (
+            window.to,
+            Formula::Until(Box::new(hold.clone()), Box::new(reach.clone())),
+        ),
+    };
+    if by != needed_by {
+        return Invalid(format!(
+            "`{constraint}` needs its region by {needed_by} s, not {by} s"
+        ));
+    }
+    if !problem.starts_at_rest() {
+        return Invalid("a deadline refutation needs a start at rest".into());
+    }
+    let (Shape::Box(u), Shape::Box(y)) = (&problem.input, &problem.workspace) else {
+        return Unchecked("the input set or the workspace is not a box".into());
+    };
+    let d = problem.dims;
+    if reach.lo.len() != d || reach.hi.len() != d {
+        return Invalid("the reach box has the wrong dimension".into());
+    }
+    let r = problem.order as i32;
+    let factorial: f64 = (1..=problem.order).map(|k| k as f64).product();
+    let start = problem.start();
+    for (j, s) in start.iter().enumerate() {
+        let umax = u.lo[j].abs().max(u.hi[j].abs());
+        let moved = umax * by.powi(r) / factorial * (1.0 + 1e-12);
+        let lo = (s - moved).max(y.lo[j]);
+        let hi = (s + moved).min(y.hi[j]);
+        if !(reach.lo[j] <= lo && hi <= reach.hi[j]) {
+            return Invalid(format!(
+                "the reach box misses positions reachable by {by} s on axis {}",
+                j + 1
+            ));
+        }
+    }
+    let cut = Problem {
+        workspace: Shape::Box(reach.clone()),
+        formula: task,
+        timed: vec![],
+        ..problem.clone()
+    };
+    match verify_certificate(&cut, inner) {
+        Valid if inner.verdict == Verdict::Unrealizable => Valid,
+        Valid => Invalid("the inner certificate does not refute the task".into()),
+        Invalid(why) => Invalid(format!("in the world cut to the reach box: {why}")),
+        Unchecked(why) => Unchecked(format!("in the world cut to the reach box: {why}")),
     }
 }
 

@@ -45,10 +45,11 @@ pub fn verify_run_report(
     if let Err(e) = same_instance(problem, &report.record.problem_instance) {
         why.push(format!("the report's problem_instance is not FILE's: {e}"));
     }
-    if fields.formula != problem.formula.to_string() {
+    if fields.formula != problem.task() {
         why.push(format!(
             "the run is for `{}`, not `{}`",
-            fields.formula, problem.formula
+            fields.formula,
+            problem.task()
         ));
     }
     if fields.verdict != crate::certificate::Verdict::Realizable
@@ -110,6 +111,13 @@ pub fn verify_run_report(
             ),
             _ => why.push("the formula does not hold on the run's word".into()),
         }
+    }
+    for d in check.deadlines.iter().filter(|d| !d.holds) {
+        why.push(format!(
+            "{} does not hold: {}",
+            d.constraint,
+            d.why.as_deref().unwrap_or("not met")
+        ));
     }
     Ok(if why.is_empty() {
         RunCheck::Valid(check)

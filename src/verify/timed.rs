@@ -101,11 +101,11 @@ fn inside(s: &Shape, y: &[f64]) -> bool {
             .iter()
             .enumerate()
             .all(|(j, v)| b.lo[j] <= *v && *v <= b.hi[j]),
-        Shape::Polytope(p) => p
-            .h
-            .iter()
-            .zip(&p.k)
-            .all(|(row, k)| row.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() <= *k),
+        Shape::Polytope(p) => {
+            p.h.iter()
+                .zip(&p.k)
+                .all(|(row, k)| row.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() <= *k)
+        }
     }
 }
 
@@ -149,9 +149,8 @@ pub fn check_deadlines(problem: &Problem, positions: &[&[f64]], dt: f64) -> Vec<
     let time = |k: usize| k as f64 * dt;
     let last_time = positions.len().saturating_sub(1) as f64 * dt;
     // Whether `f` holds throughout the segment from sample k to k + 1.
-    let on_segment = |f: &Formula, k: usize| {
-        regions.throughout(f, true, positions[k], positions[k + 1])
-    };
+    let on_segment =
+        |f: &Formula, k: usize| regions.throughout(f, true, positions[k], positions[k + 1]);
     problem
         .timed
         .iter()
@@ -163,23 +162,48 @@ pub fn check_deadlines(problem: &Problem, positions: &[&[f64]], dt: f64) -> Vec<
                         .find(|&k| window.contains(time(k)) && regions.at(what, positions[k]));
                     match hit {
                         Some(k) => (true, Some(time(k)), None),
-                        None => (false, None, Some(format!("no sample in [{}, {}] s satisfies it", window.from, window.to))),
+                        None => (
+                            false,
+                            None,
+                            Some(format!(
+                                "no sample in [{}, {}] s satisfies it",
+                                window.from, window.to
+                            )),
+                        ),
                     }
                 }
                 Timed::Always { what, .. } => {
                     if last_time < window.to {
-                        (false, None, Some(format!("the trajectory ends at {last_time} s, before the window does")))
+                        (
+                            false,
+                            None,
+                            Some(format!(
+                                "the trajectory ends at {last_time} s, before the window does"
+                            )),
+                        )
                     } else {
                         // Every sample in the window, and every segment that
                         // meets it, whole.
                         let bad_sample = (0..positions.len())
                             .find(|&k| window.contains(time(k)) && !regions.at(what, positions[k]));
                         let bad_segment = (0..positions.len() - 1).find(|&k| {
-                            time(k + 1) >= window.from && time(k) <= window.to && !on_segment(what, k)
+                            time(k + 1) >= window.from
+                                && time(k) <= window.to
+                                && !on_segment(what, k)
                         });
                         match (bad_sample, bad_segment) {
-                            (Some(k), _) => (false, None, Some(format!("it fails at {} s", time(k)))),
-                            (None, Some(k)) => (false, None, Some(format!("not proven to hold between {} s and {} s", time(k), time(k + 1)))),
+                            (Some(k), _) => {
+                                (false, None, Some(format!("it fails at {} s", time(k))))
+                            }
+                            (None, Some(k)) => (
+                                false,
+                                None,
+                                Some(format!(
+                                    "not proven to hold between {} s and {} s",
+                                    time(k),
+                                    time(k + 1)
+                                )),
+                            ),
                             (None, None) => (true, None, None),
                         }
                     }
@@ -187,7 +211,14 @@ pub fn check_deadlines(problem: &Problem, positions: &[&[f64]], dt: f64) -> Vec<
                 Timed::Until { hold, reach, .. } => {
                     // The first sample in the window that reaches, if `hold`
                     // holds on every whole segment before it.
-                    let mut outcome = (false, None, Some(format!("no sample in [{}, {}] s satisfies the goal while the hold held", window.from, window.to)));
+                    let mut outcome = (
+                        false,
+                        None,
+                        Some(format!(
+                            "no sample in [{}, {}] s satisfies the goal while the hold held",
+                            window.from, window.to
+                        )),
+                    );
                     for k in 0..positions.len() {
                         if window.contains(time(k)) && regions.at(reach, positions[k]) {
                             outcome = (true, Some(time(k)), None);

@@ -19,6 +19,9 @@ use crate::sim::{
 use crate::spec::Problem;
 use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
 
+mod timed;
+pub use timed::reach_box;
+
 /// Options for [`synthesize`].
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(default)]
@@ -153,6 +156,43 @@ fn ms(since: Instant) -> f64 {
 /// assert!(run.check.unwrap().passed());
 /// ```
 pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
+    if problem.timed.is_empty() {
+        synthesize_judged(problem, options, problem)
+    } else {
+        timed::synthesize_timed(problem, options)
+    }
+}
+
+/// Decides realizability; for a task with timed conjuncts that takes a run
+/// (the proof of a realizable answer is a run that meets every deadline),
+/// which is returned with the answer.
+///
+/// # Example
+/// ```
+/// let p = chainsynth::spec::parse("s", "system { dims 1 order 2 input box [-1, 1] period 0.05 }
+///     workspace box [-10, 10]  region goal = box [3, 4]  init [0]  spec F[0, 1] goal").unwrap();
+/// let (answer, _, _) = chainsynth::synth::check(&p, &Default::default());
+/// assert_eq!(answer.verdict(), chainsynth::certificate::Verdict::Unrealizable);
+/// ```
+pub fn check(
+    problem: &Problem,
+    options: &DecideOptions,
+) -> (Realizability, DecisionStats, Option<Run>) {
+    if problem.timed.is_empty() {
+        let (verdict, stats) = decide(problem, options);
+        return (verdict, stats, None);
+    }
+    let options = SynthOptions {
+        decide: options.clone(),
+        ..SynthOptions::default()
+    };
+    let run = synthesize(problem, &options);
+    (run.verdict.clone(), run.stats.clone(), Some(run))
+}
+
+/// [`synthesize`] of `problem`, whose run is verified against `judge` (the
+/// same problem, or the timed task that `problem` schedules).
+fn synthesize_judged(problem: &Problem, options: &SynthOptions, judge: &Problem) -> Run {
     let dt = problem.period.unwrap_or(DEFAULT_PERIOD);
     let start_time = Stamp::now();
     let started = Instant::now();
@@ -334,7 +374,7 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
             hold_at_start(&mut trajectory, &problem.init, run.hold_steps);
             let verifying = Instant::now();
             let check = verify_trajectory(
-                problem,
+                judge,
                 &trajectory.states,
                 &trajectory.inputs,
                 dt,
