@@ -151,6 +151,16 @@ pub fn check_deadlines(problem: &Problem, positions: &[&[f64]], dt: f64) -> Vec<
     // Whether `f` holds throughout the segment from sample k to k + 1.
     let on_segment =
         |f: &Formula, k: usize| regions.throughout(f, true, positions[k], positions[k + 1]);
+    // The same on the part of that segment inside [from, to].
+    let on_part = |f: &Formula, k: usize, from: f64, to: f64| {
+        let (p, q) = (positions[k], positions[k + 1]);
+        let at = |t: f64| -> Vec<f64> {
+            let s = ((t - time(k)) / dt).clamp(0.0, 1.0);
+            p.iter().zip(q).map(|(a, b)| a + s * (b - a)).collect()
+        };
+        let (a, b) = (at(from.max(time(k))), at(to.min(time(k + 1))));
+        regions.throughout(f, true, &a, &b)
+    };
     problem
         .timed
         .iter()
@@ -189,7 +199,7 @@ pub fn check_deadlines(problem: &Problem, positions: &[&[f64]], dt: f64) -> Vec<
                         let bad_segment = (0..positions.len() - 1).find(|&k| {
                             time(k + 1) >= window.from
                                 && time(k) <= window.to
-                                && !on_segment(what, k)
+                                && !on_part(what, k, window.from, window.to)
                         });
                         match (bad_sample, bad_segment) {
                             (Some(k), _) => {
