@@ -5,7 +5,7 @@
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use chainsynth::product::{decide, reason, DecideOptions};
+use chainsynth::product::{reason, DecideOptions};
 use chainsynth::spec::{self, Format, Problem};
 
 /// Parses a spec file or a version-0 JSON instance; bad input raises
@@ -48,11 +48,25 @@ fn check(name: &str, text: &str, formula: Option<&str>, timeout: Option<f64>) ->
         }
         options.deadline = Some(std::time::Instant::now() + std::time::Duration::from_secs_f64(t));
     }
-    let (answer, stats) = decide(&p, &options);
-    let certificate = chainsynth::certificate::Certificate::new(&p, &answer);
+    let (answer, stats, run) = chainsynth::synth::check(&p, &options);
+    // A timed task's realizable answer is proven by its run: the
+    // certificate is then the run report, as `check --certificate` writes.
+    let certificate = match &run {
+        Some(run) if run.verified() => serde_json::to_value(chainsynth::report::run_report(
+            &p,
+            run,
+            chainsynth::control::Model::Euler,
+        )),
+        _ => serde_json::to_value(chainsynth::certificate::Certificate::new(&p, &answer)),
+    }
+    .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let reason = match &run {
+        Some(run) => run.reason.clone(),
+        None => reason(&answer, &p),
+    };
     json(&serde_json::json!({
         "verdict": answer.verdict(),
-        "reason": reason(&answer, &p),
+        "reason": reason,
         "certificate": certificate,
         "stats": stats,
     }))

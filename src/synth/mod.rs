@@ -157,7 +157,7 @@ fn ms(since: Instant) -> f64 {
 /// ```
 pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     if problem.timed.is_empty() {
-        synthesize_judged(problem, options, problem)
+        synthesize_judged(problem, options, problem, Start::AtDecision)
     } else {
         timed::synthesize_timed(problem, options)
     }
@@ -190,9 +190,24 @@ pub fn check(
     (run.verdict.clone(), run.stats.clone(), Some(run))
 }
 
+/// When the run's first row is taken.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Start {
+    /// At the decision: the chain is held at rest while the motion is made.
+    AtDecision,
+    /// When the motion is ready: a timed task's answer is proven by its
+    /// run, so execution, and its clock, begin after the whole synthesis.
+    WhenReady,
+}
+
 /// [`synthesize`] of `problem`, whose run is verified against `judge` (the
 /// same problem, or the timed task that `problem` schedules).
-fn synthesize_judged(problem: &Problem, options: &SynthOptions, judge: &Problem) -> Run {
+fn synthesize_judged(
+    problem: &Problem,
+    options: &SynthOptions,
+    judge: &Problem,
+    start: Start,
+) -> Run {
     let dt = problem.period.unwrap_or(DEFAULT_PERIOD);
     let start_time = Stamp::now();
     let started = Instant::now();
@@ -281,7 +296,7 @@ fn synthesize_judged(problem: &Problem, options: &SynthOptions, judge: &Problem)
     let preparing = Instant::now();
     let hold_steps = |run: &mut Run| -> bool {
         let seconds = prepared_before + preparing.elapsed().as_secs_f64();
-        let hold = if problem.starts_at_rest() {
+        let hold = if problem.starts_at_rest() && start == Start::AtDecision {
             (seconds / dt).ceil()
         } else {
             0.0

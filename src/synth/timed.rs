@@ -16,7 +16,7 @@ use crate::product::{decide, DecisionStats, Realizability, UnknownReason};
 use crate::record::Stamp;
 use crate::spec::Problem;
 
-use super::{synthesize_judged, Run, SynthOptions, Timings, DEFAULT_PERIOD};
+use super::{synthesize_judged, Run, Start, SynthOptions, Timings, DEFAULT_PERIOD};
 
 /// A box holding every position reachable from the start by time `t`, cut
 /// to the workspace; `None` unless the start is at rest and U and Y are
@@ -94,8 +94,9 @@ fn refute(problem: &Problem, t: &Timed, options: &SynthOptions) -> Option<Refuta
 }
 
 /// Untimed tasks whose runs may meet the deadlines, most promising first:
-/// the goals visited in order of deadline, then in any order; conjuncts
-/// `G[a, b] p` first strengthened to `G p`, then left to the check.
+/// the goals visited in order of deadline, then in any order, then on a
+/// patrol tour (`G F`, ordered by distance); conjuncts `G[a, b] p` first
+/// strengthened to `G p`, then left to the check.
 fn schedules(problem: &Problem) -> Vec<Formula> {
     let mut reach: Vec<(f64, f64, Formula)> = Vec::new();
     let mut untils = Vec::new();
@@ -135,9 +136,11 @@ fn schedules(problem: &Problem) -> Vec<Formula> {
         if !strengthen && always.is_empty() {
             continue;
         }
+        let patrol: Vec<Formula> = any_order.iter().cloned().map(Formula::globally).collect();
         for goals in [
             in_order.iter().cloned().collect::<Vec<_>>(),
             any_order.clone(),
+            patrol,
         ] {
             let mut parts = vec![problem.formula.clone()];
             parts.extend(goals);
@@ -213,7 +216,7 @@ pub(super) fn synthesize_timed(problem: &Problem, options: &SynthOptions) -> Run
             timed: vec![],
             ..problem.clone()
         };
-        let mut run = synthesize_judged(&scheduled, options, problem);
+        let mut run = synthesize_judged(&scheduled, options, problem, Start::WhenReady);
         if run.verified() {
             // The run is the proof: the answer is proven now.
             run.timings.decide_ms = elapsed_ms();
