@@ -148,6 +148,10 @@ struct SynthArgs {
     /// Write a picture of the run.
     #[arg(long, value_name = "PLOT.svg")]
     svg: Option<PathBuf>,
+    /// The projection of the picture's map, two axes counted from 1 (by
+    /// default axes 1 and 2, or the three projections of a 3-D workspace).
+    #[arg(long, value_name = "I,J", value_parser = parse_axes)]
+    axes: Option<(usize, usize)>,
     /// Stepping model of the simulation and the report's rows.
     #[arg(long, value_enum, default_value = "euler")]
     model: ModelArg,
@@ -514,7 +518,9 @@ fn trials(args: &TrialsArgs) -> Result<i32, Failure> {
     }
     if let Some(dir) = &args.svg {
         make_dir(dir)?;
-        for (name, text) in crate::report::campaign_plots(&totals) {
+        let plots = crate::report::campaign_plots(&totals)
+            .map_err(|e| Failure::Internal(format!("drawing the campaign plots failed: {e}")))?;
+        for (name, text) in plots {
             save(&dir.join(name), text.as_bytes())?;
         }
     }
@@ -604,6 +610,14 @@ fn translate(
 
 fn synth(args: &SynthArgs) -> Result<i32, Failure> {
     let p = load_with_formula(&args.problem)?;
+    if let Some((i, j)) = args.axes {
+        if i == j || i == 0 || j == 0 || i > p.dims || j > p.dims {
+            return Err(Failure::BadInput(format!(
+                "error: {}",
+                crate::report::PictureError::Axes(i, j, p.dims)
+            )));
+        }
+    }
     let model = match args.model {
         ModelArg::Euler => crate::control::Model::Euler,
         ModelArg::Zoh => crate::control::Model::Zoh,
@@ -651,7 +665,14 @@ fn synth(args: &SynthArgs) -> Result<i32, Failure> {
         save(path, text.as_bytes())?;
     }
     if let Some(path) = &args.svg {
-        save(path, crate::report::picture(&p, &run).as_bytes())?;
+        let title = args
+            .problem
+            .file
+            .file_name()
+            .map_or_else(|| "run".into(), |n| n.to_string_lossy().into_owned());
+        let picture = crate::report::picture_on(&p, &run, &title, args.axes)
+            .map_err(|e| Failure::BadInput(format!("error: {e}")))?;
+        save(path, picture.as_bytes())?;
     }
     Ok(match run.verdict.verdict() {
         // A proven answer without a verified run is a failure of synthesis.
@@ -819,6 +840,18 @@ fn with_suffix(path: &Path, name: &str) -> PathBuf {
         .map(|e| format!(".{}", e.to_string_lossy()))
         .unwrap_or_default();
     path.with_file_name(format!("{stem}.{name}{extension}"))
+}
+
+/// `--axes I,J`: two axis numbers.
+fn parse_axes(text: &str) -> Result<(usize, usize), String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    match parts.as_slice() {
+        [i, j] => match (i.parse(), j.parse()) {
+            (Ok(i), Ok(j)) => Ok((i, j)),
+            _ => Err(format!("`{text}`: axes are whole numbers, as in 1,3")),
+        },
+        _ => Err(format!("`{text}`: give two axes, as in 1,3")),
+    }
 }
 
 /// The summary `synth` prints.

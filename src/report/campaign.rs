@@ -1,114 +1,233 @@
-//! SVG plots of a campaign: decision time against output dimension times
-//! integrators, against goals and against obstacles (log scale), and the
-//! total score per controller.
+//! SVG plots of a campaign, drawn with plotters: decision time (log scale)
+//! against output dimension times integrators, against goals and against
+//! obstacles, each trial marked by its outcome; and the total score per
+//! controller with its failed and undeclared trials counted.
 
-use std::fmt::Write;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::trials::TrialSummary;
 
-const COLOURS: [&str; 4] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd"];
+const COLOURS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+];
 
-fn scatter(title: &str, x_label: &str, series: &[(&str, Vec<(f64, f64)>)]) -> String {
-    let (w, h, m) = (520.0, 320.0, 55.0);
-    let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().copied()).collect();
-    let xmax = all.iter().map(|p| p.0).fold(1.0, f64::max);
-    let logs: Vec<f64> = all.iter().map(|p| p.1.max(1e-7).log10()).collect();
-    let ymin = logs
-        .iter()
-        .copied()
-        .fold(f64::MAX, f64::min)
-        .floor()
-        .min(-1.0);
-    let ymax = logs
-        .iter()
-        .copied()
-        .fold(f64::MIN, f64::max)
-        .ceil()
-        .max(ymin + 1.0);
-    let px = |x: f64| m + x / xmax * (w - 2.0 * m);
-    let py = |y: f64| h - m - (y.max(1e-7).log10() - ymin) / (ymax - ymin) * (h - 2.0 * m);
-    let mut s = format!("<svg xmlns='http://www.w3.org/2000/svg' width='{w}' height='{h}' font-family='sans-serif' font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n<text x='{}' y='18' text-anchor='middle' font-size='13'>{title}</text>\n", w / 2.0);
-    let _ = writeln!(s, "<line x1='{m}' y1='{}' x2='{}' y2='{}' stroke='black'/><line x1='{m}' y1='{m}' x2='{m}' y2='{}' stroke='black'/>", h - m, w - m, h - m, h - m);
-    for e in (ymin as i32)..=(ymax as i32) {
-        let y = py(10f64.powi(e));
-        let _ = writeln!(s, "<text x='{}' y='{}' text-anchor='end'>1e{e} s</text><line x1='{m}' y1='{y}' x2='{}' y2='{y}' stroke='#eee'/>", m - 4.0, y + 4.0, w - m);
-    }
-    let _ = writeln!(
-        s,
-        "<text x='{}' y='{}' text-anchor='middle'>{x_label}</text>",
-        w / 2.0,
-        h - 15.0
-    );
-    // About eight whole-number ticks along x.
-    let step = (xmax / 8.0).ceil().max(1.0);
-    let mut tick = 0.0;
-    while tick <= xmax {
-        let _ = writeln!(
-            s,
-            "<text x='{:.1}' y='{}' text-anchor='middle'>{tick}</text>",
-            px(tick),
-            h - m + 14.0
-        );
-        tick += step;
-    }
-    for (k, (name, points)) in series.iter().enumerate() {
-        let c = COLOURS[k % COLOURS.len()];
-        for (x, y) in points {
-            let _ = writeln!(
-                s,
-                "<circle cx='{:.1}' cy='{:.1}' r='2.5' fill='{c}' fill-opacity='0.6'/>",
-                px(*x),
-                py(*y)
-            );
-        }
-        let _ = writeln!(
-            s,
-            "<text x='{}' y='{}' fill='{c}'>{name}</text>",
-            w - m - 90.0,
-            m + 14.0 * k as f64
-        );
-    }
-    s.push_str("</svg>\n");
-    s
+/// How a trial ended, as its marker shows it.
+#[derive(Clone, Copy, PartialEq)]
+enum Outcome {
+    /// Declared realizable and every goal reached in time, no collision.
+    Met,
+    /// Declared realizable, then a collision or a goal not reached (-1).
+    Failed,
+    /// Not declared realizable (declared unrealizable, or no decision): 0.
+    NotDeclared,
 }
 
-fn bars(totals: &[(&str, f64)]) -> String {
-    let (w, h, m) = (420.0, 280.0, 50.0);
-    let top = totals.iter().map(|t| t.1.abs()).fold(1.0, f64::max);
-    let zero = h / 2.0;
-    let mut s = format!("<svg xmlns='http://www.w3.org/2000/svg' width='{w}' height='{h}' font-family='sans-serif' font-size='11'>\n<rect width='100%' height='100%' fill='white'/>\n<text x='{}' y='18' text-anchor='middle' font-size='13'>total score per controller</text>\n<line x1='{m}' y1='{zero}' x2='{}' y2='{zero}' stroke='black'/>\n", w / 2.0, w - m);
-    let width = (w - 2.0 * m) / totals.len().max(1) as f64;
-    for (k, (name, total)) in totals.iter().enumerate() {
-        let height = total.abs() / top * (h / 2.0 - m);
-        let y = if *total >= 0.0 { zero - height } else { zero };
-        let x = m + k as f64 * width + width * 0.2;
-        let _ = writeln!(s, "<rect x='{x:.1}' y='{y:.1}' width='{:.1}' height='{height:.1}' fill='{}'/><text x='{:.1}' y='{}' text-anchor='middle'>{name}: {total:.1}</text>", width * 0.6, COLOURS[k % COLOURS.len()], x + width * 0.3, h - 15.0);
+fn outcome(r: &TrialSummary) -> Outcome {
+    match (r.realizable, r.satisfied) {
+        (true, true) => Outcome::Met,
+        (true, false) => Outcome::Failed,
+        (false, _) => Outcome::NotDeclared,
     }
-    s.push_str("</svg>\n");
-    s
+}
+
+/// A trial in a scatter plot: x, decision time, outcome.
+type Point = (f64, f64, Outcome);
+
+fn scatter(title: &str, x_label: &str, series: &[(&str, Vec<Point>)]) -> Result<String, String> {
+    let all: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|s| s.1.iter().map(|p| (p.0, p.1)))
+        .collect();
+    let xmax = all.iter().map(|p| p.0).fold(1.0, f64::max) * 1.05 + 0.5;
+    let floor = 1e-7;
+    let ymin = all
+        .iter()
+        .map(|p| p.1.max(floor))
+        .fold(f64::INFINITY, f64::min)
+        .min(1e-1)
+        .log10()
+        .floor();
+    let ymax = all
+        .iter()
+        .map(|p| p.1.max(floor))
+        .fold(0.0, f64::max)
+        .max(1.0)
+        .log10()
+        .ceil();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (640, 400)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 15))
+            .margin(14)
+            .x_label_area_size(40)
+            .y_label_area_size(64)
+            .build_cartesian_2d(0.0..xmax, (10f64.powf(ymin)..10f64.powf(ymax)).log_scale())
+            .map_err(|e| format!("{e:?}"))?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc("decision time (s, log scale)")
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()
+            .map_err(|e| format!("{e:?}"))?;
+        for (k, (name, points)) in series.iter().enumerate() {
+            let c = COLOURS[k % COLOURS.len()];
+            let at = |p: &Point| (p.0, p.1.max(floor));
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .filter(|p| p.2 == Outcome::Met)
+                        .map(|p| Circle::new(at(p), 3, c.mix(0.6).filled())),
+                )
+                .map_err(|e| format!("{e:?}"))?
+                .label(format!("{name}: met"))
+                .legend(move |(x, y)| Circle::new((x + 6, y), 3, c.mix(0.6).filled()));
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .filter(|p| p.2 == Outcome::Failed)
+                        .map(|p| Cross::new(at(p), 5, c.stroke_width(2))),
+                )
+                .map_err(|e| format!("{e:?}"))?
+                .label(format!("{name}: failed (-1)"))
+                .legend(move |(x, y)| Cross::new((x + 6, y), 4, c.stroke_width(2)));
+            chart
+                .draw_series(
+                    points
+                        .iter()
+                        .filter(|p| p.2 == Outcome::NotDeclared)
+                        .map(|p| TriangleMarker::new(at(p), 4, c.stroke_width(1))),
+                )
+                .map_err(|e| format!("{e:?}"))?
+                .label(format!("{name}: not declared realizable (0)"))
+                .legend(move |(x, y)| TriangleMarker::new((x + 6, y), 4, c.stroke_width(1)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 10))
+            .draw()
+            .map_err(|e| format!("{e:?}"))?;
+        root.present().map_err(|e| format!("{e:?}"))?;
+    }
+    Ok(svg)
+}
+
+fn bars(results: &[(&str, Vec<TrialSummary>)]) -> Result<String, String> {
+    let totals: Vec<(String, f64)> = results
+        .iter()
+        .map(|(name, rows)| {
+            let failed = rows
+                .iter()
+                .filter(|r| outcome(r) == Outcome::Failed)
+                .count();
+            let skipped = rows
+                .iter()
+                .filter(|r| outcome(r) == Outcome::NotDeclared)
+                .count();
+            (
+                format!("{name} ({failed} at -1, {skipped} at 0)"),
+                rows.iter().map(|r| r.score).sum(),
+            )
+        })
+        .collect();
+    let top = totals.iter().map(|t| t.1).fold(1.0, f64::max) * 1.15;
+    let bottom = totals.iter().map(|t| t.1).fold(0.0, f64::min) * 1.15;
+    // Segments of 0..m are m + 1; one controller takes the first of two.
+    let n = totals.len().max(1);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (640, 400)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption("total score per controller", ("sans-serif", 15))
+            .margin(14)
+            .x_label_area_size(40)
+            .y_label_area_size(72)
+            .build_cartesian_2d((0..(n - 1).max(1)).into_segmented(), bottom..top)
+            .map_err(|e| format!("{e:?}"))?;
+        let names: Vec<String> = totals.iter().map(|t| t.0.clone()).collect();
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .x_desc("controller (trials scored -1, trials scored 0)")
+            .y_desc("total score (sum of dims x integrators / decision time)")
+            .x_label_formatter(&|v| match v {
+                SegmentValue::CenterOf(k) => names.get(*k).cloned().unwrap_or_default(),
+                _ => String::new(),
+            })
+            .draw()
+            .map_err(|e| format!("{e:?}"))?;
+        chart
+            .draw_series(totals.iter().enumerate().map(|(k, (_, total))| {
+                let c = COLOURS[k % COLOURS.len()];
+                let mut bar = Rectangle::new(
+                    [
+                        (SegmentValue::Exact(k), 0.0),
+                        (SegmentValue::Exact(k + 1), *total),
+                    ],
+                    c.mix(0.8).filled(),
+                );
+                bar.set_margin(0, 0, 30, 30);
+                bar
+            }))
+            .map_err(|e| format!("{e:?}"))?;
+        chart
+            .draw_series(totals.iter().enumerate().map(|(k, (_, total))| {
+                let centred = ("sans-serif", 12)
+                    .into_font()
+                    .into_text_style(&root)
+                    .pos(Pos::new(HPos::Center, VPos::Bottom));
+                Text::new(
+                    format!("{total:.1}"),
+                    (SegmentValue::CenterOf(k), *total),
+                    centred,
+                )
+            }))
+            .map_err(|e| format!("{e:?}"))?;
+        root.present().map_err(|e| format!("{e:?}"))?;
+    }
+    Ok(svg)
 }
 
 /// The plots of a campaign, as (file name, SVG text).
-pub fn campaign_plots(results: &[(&str, Vec<TrialSummary>)]) -> Vec<(String, String)> {
-    let by = |f: fn(&TrialSummary) -> f64| -> Vec<(&str, Vec<(f64, f64)>)> {
+///
+/// # Errors
+/// Only if the drawing library fails (its message).
+pub fn campaign_plots(
+    results: &[(&str, Vec<TrialSummary>)],
+) -> Result<Vec<(String, String)>, String> {
+    let by = |f: fn(&TrialSummary) -> f64| -> Vec<(&str, Vec<Point>)> {
         results
             .iter()
             .map(|(name, rows)| {
                 (
                     *name,
-                    rows.iter().map(|r| (f(r), r.decision_time)).collect(),
+                    rows.iter()
+                        .map(|r| (f(r), r.decision_time, outcome(r)))
+                        .collect(),
                 )
             })
             .collect()
     };
-    vec![
+    Ok(vec![
         (
             "decision-vs-size.svg".into(),
             scatter(
                 "decision time against output dimension x integrators",
-                "dims x integrators",
+                "output dimension x integrators",
                 &by(|r| (r.dims * r.order) as f64),
-            ),
+            )?,
         ),
         (
             "decision-vs-goals.svg".into(),
@@ -116,7 +235,7 @@ pub fn campaign_plots(results: &[(&str, Vec<TrialSummary>)]) -> Vec<(String, Str
                 "decision time against goals",
                 "goals",
                 &by(|r| r.goals as f64),
-            ),
+            )?,
         ),
         (
             "decision-vs-obstacles.svg".into(),
@@ -124,16 +243,8 @@ pub fn campaign_plots(results: &[(&str, Vec<TrialSummary>)]) -> Vec<(String, Str
                 "decision time against obstacles",
                 "obstacles",
                 &by(|r| r.obstacles as f64),
-            ),
+            )?,
         ),
-        (
-            "score.svg".into(),
-            bars(
-                &results
-                    .iter()
-                    .map(|(n, rows)| (*n, rows.iter().map(|r| r.score).sum()))
-                    .collect::<Vec<_>>(),
-            ),
-        ),
-    ]
+        ("score.svg".into(), bars(results)?),
+    ])
 }

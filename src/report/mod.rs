@@ -5,7 +5,7 @@ mod campaign;
 mod svg;
 
 pub use campaign::campaign_plots;
-pub use svg::picture;
+pub use svg::{picture, picture_on, PictureError};
 
 use serde_json::{json, Value};
 
