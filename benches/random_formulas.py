@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
-"""Random formulas: Büchi automaton sizes of chainsynth beside spin -f and lbt.
+"""Random formulas: Büchi automaton sizes of chainsynth beside ltl2ba, spin -f and lbt.
 
 Formulas are drawn with a fixed seed (no X; G F U R W-free for spin, whose
 syntax lacks W and M): N formulas of a given size over 4 propositions.
 Prints the average states and transitions per tool over the formulas all
-tools finished within the time limit. Usage: benches/random_formulas.py [N] [SIZE]
+tools finished within the time limit, and how often chainsynth is no larger
+than ltl2ba (built from source: LTL2BA=path/to/ltl2ba, or on PATH).
+Usage: benches/random_formulas.py [N] [SIZE]
 """
-import random, re, shutil, subprocess, sys
+import os, random, re, shutil, subprocess, sys
 
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 200
 SIZE = int(sys.argv[2]) if len(sys.argv) > 2 else 10
@@ -71,6 +73,17 @@ def sizes_spin(f):
         edges += out.count("skip")
     return max(states, 1), edges
 
+LTL2BA = os.environ.get("LTL2BA") or shutil.which("ltl2ba")
+
+def sizes_ltl2ba(f):
+    out = run([LTL2BA, "-f", spin(f)])
+    if out is None or "never" not in out:
+        return None
+    states = len(re.findall(r"^\w+:", out, re.M))
+    edges = len(re.findall(r"^\s*:: ", out, re.M)) + out.count("skip")
+    # The empty automaton is written as a never claim with no state.
+    return max(states, 1), edges
+
 def sizes_lbt(f):
     out = run(["lbt"], stdin=lbt(f) + "\n")
     if out is None or not out.strip():
@@ -80,12 +93,16 @@ def sizes_lbt(f):
     return states, max(0, len(lines) - states)
 
 tools = [("chainsynth", sizes_chainsynth)]
+if LTL2BA:
+    tools.append(("ltl2ba", sizes_ltl2ba))
 if shutil.which("spin"):
     tools.append(("spin -f", sizes_spin))
 if shutil.which("lbt"):
     tools.append(("lbt", sizes_lbt))
 totals = {name: [0, 0, 0] for name, _ in tools}
 larger = 0
+at_most_ltl2ba = 0
+larger_by_two = 0
 done = 0
 for _ in range(N):
     f = formula(SIZE)
@@ -99,8 +116,15 @@ for _ in range(N):
         totals[name][2] = max(totals[name][2], s)
     if "spin -f" in results and results["chainsynth"][0] > results["spin -f"][0]:
         larger += 1
+    if "ltl2ba" in results:
+        at_most_ltl2ba += results["chainsynth"][0] <= results["ltl2ba"][0]
+        larger_by_two += results["chainsynth"][0] >= 2 * results["ltl2ba"][0] and results["chainsynth"][0] > 1
 print(f"{done} of {N} random formulas of size {SIZE} finished by every tool within {LIMIT} s")
 for name, (s, e, m) in totals.items():
     print(f"  {name:<12} {s / max(done, 1):7.2f} states {e / max(done, 1):8.2f} transitions on average, {m} states at most")
-if done:
+if done and "spin -f" in totals:
     print(f"  chainsynth larger than spin on {larger} formulas")
+if done and "ltl2ba" in totals:
+    ratio = totals["chainsynth"][0] / max(totals["ltl2ba"][0], 1)
+    print(f"  chainsynth at most ltl2ba's size on {at_most_ltl2ba} of {done} ({at_most_ltl2ba / done:.0%}), "
+          f"at least twice on {larger_by_two}; mean states {ratio:.2f}x ltl2ba's")

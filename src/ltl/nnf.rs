@@ -45,11 +45,49 @@ fn nnf(f: &Formula, negate: bool) -> Formula {
     }
 }
 
+/// Whether `f` is a pure eventuality (Etessami and Holzmann): `F f` is
+/// equivalent to `f`, so `f` holds at a position iff it holds at some later
+/// one. `F g` is one; so are `G`, `&`, `|` of them and `a U b` when `b` is.
+fn eventual(f: &Formula) -> bool {
+    use Formula::*;
+    match f {
+        True | False | Finally(_) => true,
+        Globally(a) => eventual(a),
+        And(v) | Or(v) => v.iter().all(eventual),
+        Until(_, b) => eventual(b),
+        Release(a, b) | WeakUntil(a, b) | StrongRelease(a, b) => eventual(a) && eventual(b),
+        _ => false,
+    }
+}
+
+/// Whether `f` is purely universal: `G f` is equivalent to `f`. `G g` is
+/// one; so are `F`, `&`, `|` of them and `a R b` when `b` is.
+fn universal(f: &Formula) -> bool {
+    use Formula::*;
+    match f {
+        True | False | Globally(_) => true,
+        Finally(a) => universal(a),
+        And(v) | Or(v) => v.iter().all(universal),
+        Release(_, b) => universal(b),
+        Until(a, b) | WeakUntil(a, b) | StrongRelease(a, b) => universal(a) && universal(b),
+        _ => false,
+    }
+}
+
 /// Simplifies a formula in negation normal form by rules that hold on every
 /// word: constants are absorbed, nested conjunctions and disjunctions are
 /// flattened and deduplicated, `a & !a` is false, `G G a` is `G a`, `F G F a`
 /// is `G F a`, `true U a` is `F a`, `false R a` is `G a`, `a W false` is `G a`,
-/// `false M a` is false, and so on.
+/// `false M a` is false; `F e` is `e` and `a U e` is `e` for a pure
+/// eventuality `e`, `G u` is `u` and `a R u` is `u` for a purely universal
+/// `u`; `F (a U b)` is `F b`, `G (a R b)` is `G b`; `F a | F b` is
+/// `F (a | b)`, `G a & G b` is `G (a & b)`, `G F a | G F b` is `G F (a | b)`,
+/// `F G a & F G b` is `F G (a & b)`; `(a U c) | (b U c)` is `(a | b) U c`,
+/// `(a U b) & (a U c)` is `a U (b & c)`, and the duals for `R`.
+///
+/// # References
+/// K. Etessami, G. Holzmann, "Optimizing Büchi automata", CONCUR 2000;
+/// F. Somenzi, R. Bloem, "Efficient Büchi automata from LTL formulae", CAV 2000.
 pub fn simplify(f: &Formula) -> Formula {
     use Formula::*;
     match f {
@@ -60,24 +98,29 @@ pub fn simplify(f: &Formula) -> Formula {
             Not(inner) => *inner,
             a => Not(Box::new(a)),
         },
-        And(v) => junction(v.iter().map(simplify), true),
-        Or(v) => junction(v.iter().map(simplify), false),
+        And(v) => merge_temporal(junction(v.iter().map(simplify), true)),
+        Or(v) => merge_temporal(junction(v.iter().map(simplify), false)),
         Globally(a) => match simplify(a) {
             c @ (True | False) => c,
-            g @ Globally(_) => g,
-            // G F G a = F G a.
-            Finally(inner) if matches!(*inner, Globally(_)) => Finally(inner),
+            u if universal(&u) => u,
+            // G (a R b) = G b.
+            Release(_, b) => simplify(&Globally(b)),
+            // G (a W b) = G (a | b).
+            WeakUntil(a, b) => simplify(&Globally(Box::new(Or(vec![*a, *b])))),
             a => Globally(Box::new(a)),
         },
         Finally(a) => match simplify(a) {
             c @ (True | False) => c,
-            g @ Finally(_) => g,
-            // F G F a = G F a.
-            Globally(inner) if matches!(*inner, Finally(_)) => Globally(inner),
+            e if eventual(&e) => e,
+            // F (a U b) = F b.
+            Until(_, b) => simplify(&Finally(b)),
+            // F (a M b) = F (a & b).
+            StrongRelease(a, b) => simplify(&Finally(Box::new(And(vec![*a, *b])))),
             a => Finally(Box::new(a)),
         },
         Until(a, b) => match (simplify(a), simplify(b)) {
             (_, c @ (True | False)) => c,
+            (_, e) if eventual(&e) => e,
             (True, b) => simplify(&Finally(Box::new(b))),
             (False, b) => b,
             (a, b) if a == b => a,
@@ -85,6 +128,7 @@ pub fn simplify(f: &Formula) -> Formula {
         },
         Release(a, b) => match (simplify(a), simplify(b)) {
             (_, c @ (True | False)) => c,
+            (_, u) if universal(&u) => u,
             (False, b) => simplify(&Globally(Box::new(b))),
             (True, b) => b,
             (a, b) if a == b => a,
@@ -106,6 +150,102 @@ pub fn simplify(f: &Formula) -> Formula {
         },
         Implies(..) | Equiv(..) | Xor(..) => simplify(&negation_normal_form(f)),
     }
+}
+
+/// Merges the temporal operands of a conjunction or disjunction that one
+/// operator can carry: in `|`, `F a | F b` into `F (a | b)`, `G F a | G F b`
+/// into `G F (a | b)`, `(a U b) | (a U c)` into `a U (b | c)`, `(a R c) |
+/// (b R c)` into `(a | b) R c`; in `&` the duals (`G`, `F G`, `(a U c) &
+/// (b U c)` into `(a & b) U c`, `(a R b) & (a R c)` into `a R (b & c)`).
+fn merge_temporal(f: Formula) -> Formula {
+    use Formula::*;
+    let (parts, is_and) = match f {
+        And(v) => (v, true),
+        Or(v) => (v, false),
+        other => return other,
+    };
+    let join = |v: Vec<Formula>| {
+        if is_and {
+            Formula::and(v)
+        } else {
+            Formula::or(v)
+        }
+    };
+    let mut rest: Vec<Formula> = Vec::new();
+    let mut unary: Vec<Formula> = Vec::new(); // F in |, G in &
+    let mut nested: Vec<Formula> = Vec::new(); // G F in |, F G in &
+                                               // Binary operators sharing one operand; the other operands are joined.
+    let mut same_left: Vec<(Formula, Vec<Formula>)> = Vec::new(); // U in |, R in &
+    let mut same_right: Vec<(Formula, Vec<Formula>)> = Vec::new(); // R in |, U in &
+    let push = |groups: &mut Vec<(Formula, Vec<Formula>)>, key: Formula, item: Formula| match groups
+        .iter_mut()
+        .find(|(k, _)| *k == key)
+    {
+        Some((_, items)) => items.push(item),
+        None => groups.push((key, vec![item])),
+    };
+    for p in parts {
+        match (p, is_and) {
+            (Globally(inner), false) if matches!(*inner, Finally(_)) => match *inner {
+                Finally(x) => nested.push(*x),
+                _ => unreachable!("matched as F"),
+            },
+            (Finally(inner), true) if matches!(*inner, Globally(_)) => match *inner {
+                Globally(x) => nested.push(*x),
+                _ => unreachable!("matched as G"),
+            },
+            // Recurrences (`G F`, `F G`) stay apart: the tableau gives each
+            // its own acceptance set, which `G (F a & F b)` would hide.
+            (Finally(x), false) if !matches!(*x, Globally(_)) => unary.push(*x),
+            (Globally(x), true) if !matches!(*x, Finally(_)) => unary.push(*x),
+            (Until(a, b), false) | (Release(a, b), true) => push(&mut same_left, *a, *b),
+            (Release(a, c), false) | (Until(a, c), true) => push(&mut same_right, *c, *a),
+            (p, _) => rest.push(p),
+        }
+    }
+    let one = |mut v: Vec<Formula>| (v.len() == 1).then(|| v.pop().expect("one"));
+    if !unary.is_empty() {
+        let merged = match one(unary.clone()) {
+            Some(x) if is_and => Globally(Box::new(x)),
+            Some(x) => Finally(Box::new(x)),
+            None if is_and => simplify(&Globally(Box::new(join(unary)))),
+            None => simplify(&Finally(Box::new(join(unary)))),
+        };
+        rest.push(merged);
+    }
+    if !nested.is_empty() {
+        let inner = match one(nested.clone()) {
+            Some(x) => x,
+            None => simplify(&join(nested)),
+        };
+        rest.push(if is_and {
+            Finally(Box::new(Globally(Box::new(inner))))
+        } else {
+            Globally(Box::new(Finally(Box::new(inner))))
+        });
+    }
+    let binary = |left: Formula, right: Formula, until: bool| -> Formula {
+        if until {
+            Until(Box::new(left), Box::new(right))
+        } else {
+            Release(Box::new(left), Box::new(right))
+        }
+    };
+    for (a, rights) in same_left {
+        let right = match one(rights.clone()) {
+            Some(x) => x,
+            None => simplify(&join(rights)),
+        };
+        rest.push(binary(a, right, !is_and));
+    }
+    for (c, lefts) in same_right {
+        let left = match one(lefts.clone()) {
+            Some(x) => x,
+            None => simplify(&join(lefts)),
+        };
+        rest.push(binary(left, c, is_and));
+    }
+    junction(rest.into_iter(), is_and)
 }
 
 /// Builds a flattened, deduplicated conjunction (`is_and`) or disjunction.
