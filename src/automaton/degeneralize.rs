@@ -7,7 +7,8 @@ use super::{drop_subsumed, Automaton, Edge, Marks};
 use crate::scc::tarjan;
 
 /// Converts a TGBA with k acceptance sets into an equivalent state-based Büchi
-/// automaton with at most k + 1 copies of each state.
+/// automaton with at most k + 1 copies of each state, reduced by direct
+/// simulation.
 ///
 /// A copy `(q, i)` records that the sets `0..i` have been seen since the last
 /// accepting copy; an edge advances `i` past every consecutive set it carries,
@@ -100,7 +101,7 @@ pub fn degeneralize(a: &Automaton) -> Automaton {
     for out in b.edges.iter_mut() {
         out.retain(|e| useful[e.target]);
     }
-    renumber(b)
+    super::simulation::reduce(renumber(b))
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@
 
 mod degeneralize;
 mod hoa;
+mod simulation;
 mod translate;
 
 pub use degeneralize::degeneralize;

@@ -74,6 +74,43 @@ fn universal(f: &Formula) -> bool {
     }
 }
 
+/// Whether `f` implies `g` on every word, by the syntactic rules of Somenzi
+/// and Bloem (sound, not complete: `false` means "not shown"). Both are in
+/// negation normal form.
+fn implies(f: &Formula, g: &Formula) -> bool {
+    use Formula::*;
+    if f == g || matches!(g, True) || matches!(f, False) {
+        return true;
+    }
+    match (f, g) {
+        (_, And(v)) => v.iter().all(|x| implies(f, x)),
+        (Or(v), _) => v.iter().all(|x| implies(x, g)),
+        (_, Or(v)) if v.iter().any(|x| implies(f, x)) => true,
+        (And(v), _) if v.iter().any(|x| implies(x, g)) => true,
+        // f => b => a U b; f => b => F b.
+        (_, Until(_, b)) | (_, Finally(b)) if implies(f, b) => true,
+        // a R b => b; G a => a.
+        (Release(_, b), _) | (Globally(b), _) if implies(b, g) => true,
+        // f => a & b => a R b.
+        (_, Release(a, b)) if implies(f, a) && implies(f, b) => true,
+        // a U b => g when a => g and b => g (one of them holds now).
+        (Until(a, b), _) if implies(a, g) && implies(b, g) => true,
+        (Globally(a), Globally(b)) | (Finally(a), Finally(b)) => implies(a, b),
+        (Until(a, b), Until(c, d)) | (Release(a, b), Release(c, d)) => {
+            implies(a, c) && implies(b, d)
+        }
+        _ => false,
+    }
+}
+
+/// The negation of a formula in negation normal form, in that form.
+fn negated(f: &Formula) -> Formula {
+    nnf(f, true)
+}
+
+/// Most operands of one `&` or `|` compared pairwise for implication.
+const MAX_IMPLICATION_PAIRS: usize = 32;
+
 /// Simplifies a formula in negation normal form by rules that hold on every
 /// word: constants are absorbed, nested conjunctions and disjunctions are
 /// flattened and deduplicated, `a & !a` is false, `G G a` is `G a`, `F G F a`
@@ -123,7 +160,10 @@ pub fn simplify(f: &Formula) -> Formula {
             (_, e) if eventual(&e) => e,
             (True, b) => simplify(&Finally(Box::new(b))),
             (False, b) => b,
-            (a, b) if a == b => a,
+            // a => b: b holds now.
+            (a, b) if implies(&a, &b) => b,
+            // !b => a: a holds wherever b does not, so only b is needed.
+            (a, b) if implies(&negated(&b), &a) => simplify(&Finally(Box::new(b))),
             (a, b) => Until(Box::new(a), Box::new(b)),
         },
         Release(a, b) => match (simplify(a), simplify(b)) {
@@ -131,7 +171,10 @@ pub fn simplify(f: &Formula) -> Formula {
             (_, u) if universal(&u) => u,
             (False, b) => simplify(&Globally(Box::new(b))),
             (True, b) => b,
-            (a, b) if a == b => a,
+            // b => a: the first b releases.
+            (a, b) if implies(&b, &a) => b,
+            // b => !a: a never holds with b, so nothing releases b.
+            (a, b) if implies(&b, &negated(&a)) => simplify(&Globally(Box::new(b))),
             (a, b) => Release(Box::new(a), Box::new(b)),
         },
         WeakUntil(a, b) => match (simplify(a), simplify(b)) {
@@ -264,6 +307,40 @@ fn junction(parts: impl Iterator<Item = Formula>, is_and: bool) -> Formula {
     }
     flat.sort();
     flat.dedup();
+    // An operand implied by another adds nothing to `&`; one that implies
+    // another adds nothing to `|`.
+    if flat.len() <= MAX_IMPLICATION_PAIRS {
+        let mut k = 0;
+        while k < flat.len() {
+            let redundant = (0..flat.len()).any(|j| {
+                j != k
+                    && if is_and {
+                        implies(&flat[j], &flat[k])
+                    } else {
+                        implies(&flat[k], &flat[j])
+                    }
+            });
+            if redundant {
+                flat.remove(k);
+            } else {
+                k += 1;
+            }
+        }
+        // a & !a, and a | !a, where the complement is implied.
+        let contradiction = flat.iter().enumerate().any(|(i, x)| {
+            flat.iter().enumerate().any(|(j, y)| {
+                i != j
+                    && if is_and {
+                        implies(x, &negated(y))
+                    } else {
+                        implies(&negated(x), y)
+                    }
+            })
+        });
+        if contradiction {
+            return zero;
+        }
+    }
     let has_complement = flat.iter().any(|p| match p {
         Not(a) => flat.binary_search(a).is_ok(),
         _ => false,

@@ -1,0 +1,242 @@
+//! Reduction of state-based Büchi automata by direct simulation: states that
+//! simulate each other are merged, and an edge is dropped when a sibling edge
+//! reads at least its letters into a state that simulates its target.
+//!
+//! `r` directly simulates `q` when `q` accepting implies `r` accepting and
+//! every edge `q -a-> q'` is matched by an edge `r -a-> r'` with `r'`
+//! simulating `q'`. Both reductions keep the language.
+//!
+//! # References
+//! K. Etessami, T. Wilke, R. Schuller, "Fair simulation relations, parity
+//! games, and state space reduction for Büchi automata", SIAM J. Comput. 2005
+//! (quotients by direct simulation); F. Somenzi, R. Bloem, CAV 2000, and
+//! L. Clemente, R. Mayr, "Efficient reduction of nondeterministic automata
+//! with application to language inclusion testing", LMCS 2019 (pruning
+//! edges to little brothers under direct simulation).
+
+use super::translate::{renumber, useful_states};
+use super::{drop_subsumed, Automaton, Cube, Edge};
+use crate::scc::tarjan;
+
+/// Largest automaton reduced: the relation takes n^2 bits and each round
+/// n^2 times the edges of two states.
+const MAX_STATES: usize = 3000;
+
+/// Most propositions for which letters are enumerated exactly; beyond, an
+/// edge is matched by one edge whose guard it implies (sound, coarser).
+const MAX_EXACT_PROPOSITIONS: usize = 8;
+
+/// The letters an edge reads, as a bit set over valuations of the used
+/// propositions (exact mode), or its cube (coarse mode).
+enum Letters {
+    Exact(Vec<Vec<u64>>),
+    Coarse,
+}
+
+impl Letters {
+    fn of(b: &Automaton) -> Letters {
+        let mut used: Vec<u32> = b
+            .edges
+            .iter()
+            .flatten()
+            .flat_map(|e| e.guard.literals().iter().map(|l| l.0))
+            .collect();
+        used.sort_unstable();
+        used.dedup();
+        if used.len() > MAX_EXACT_PROPOSITIONS {
+            return Letters::Coarse;
+        }
+        let valuations = 1usize << used.len();
+        let words = valuations.div_ceil(64);
+        let sets = b
+            .edges
+            .iter()
+            .flatten()
+            .map(|e| {
+                let mut set = vec![0u64; words];
+                for v in 0..valuations {
+                    let holds = |p: u32| {
+                        let k = used.binary_search(&p).expect("every literal is used");
+                        v >> k & 1 == 1
+                    };
+                    if e.guard.eval(holds) {
+                        set[v / 64] |= 1 << (v % 64);
+                    }
+                }
+                set
+            })
+            .collect();
+        Letters::Exact(sets)
+    }
+}
+
+/// Index of each edge in the flattened edge list, per state.
+fn edge_offsets(b: &Automaton) -> Vec<usize> {
+    let mut offsets = Vec::with_capacity(b.state_count() + 1);
+    let mut total = 0;
+    for out in &b.edges {
+        offsets.push(total);
+        total += out.len();
+    }
+    offsets.push(total);
+    offsets
+}
+
+/// The largest direct simulation: `sim[q][r]` when `r` simulates `q`.
+fn direct_simulation(b: &Automaton, accepting: &[bool], letters: &Letters) -> Vec<Vec<bool>> {
+    let n = b.state_count();
+    let offsets = edge_offsets(b);
+    let mut sim: Vec<Vec<bool>> = (0..n)
+        .map(|q| (0..n).map(|r| !accepting[q] || accepting[r]).collect())
+        .collect();
+    let matched = |sim: &Vec<Vec<bool>>, q: usize, r: usize| -> bool {
+        b.edges[q].iter().enumerate().all(|(i, e)| match letters {
+            Letters::Coarse => b.edges[r]
+                .iter()
+                .any(|f| sim[e.target][f.target] && e.guard.implies(&f.guard)),
+            Letters::Exact(sets) => {
+                let need = &sets[offsets[q] + i];
+                let mut covered = vec![0u64; need.len()];
+                for (j, f) in b.edges[r].iter().enumerate() {
+                    if sim[e.target][f.target] {
+                        for (c, s) in covered.iter_mut().zip(&sets[offsets[r] + j]) {
+                            *c |= s;
+                        }
+                    }
+                }
+                need.iter().zip(&covered).all(|(n, c)| n & !c == 0)
+            }
+        })
+    };
+    loop {
+        let mut changed = false;
+        for q in 0..n {
+            for r in 0..n {
+                if q != r && sim[q][r] && !matched(&sim, q, r) {
+                    sim[q][r] = false;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return sim;
+        }
+    }
+}
+
+/// Whether `a` reads no letter that `b` does not.
+fn reads_within(
+    letters: &Letters,
+    offsets: &[usize],
+    q: usize,
+    i: usize,
+    j: usize,
+    a: &Cube,
+    b: &Cube,
+) -> bool {
+    match letters {
+        Letters::Coarse => a.implies(b),
+        Letters::Exact(sets) => sets[offsets[q] + i]
+            .iter()
+            .zip(&sets[offsets[q] + j])
+            .all(|(x, y)| x & !y == 0),
+    }
+}
+
+/// One round: the quotient by mutual simulation with little brothers
+/// pruned, then the useless states removed.
+fn reduce_once(b: &Automaton) -> Automaton {
+    let n = b.state_count();
+    let mut accepting = b.accepting_states.clone().unwrap_or_else(|| vec![false; n]);
+    // A state on no cycle is visited at most once: whether it accepts does
+    // not matter, and a non-accepting one is simulated more often.
+    let components = tarjan(&b.graph(), 0..n);
+    let mut on_cycle = vec![false; n];
+    for (q, out) in b.edges.iter().enumerate() {
+        for e in out {
+            if components.of[e.target] == components.of[q] {
+                on_cycle[q] = true;
+            }
+        }
+    }
+    for q in 0..n {
+        accepting[q] &= on_cycle[q];
+    }
+    let letters = Letters::of(b);
+    let sim = direct_simulation(b, &accepting, &letters);
+    let class: Vec<usize> = (0..n)
+        .map(|q| {
+            (0..n)
+                .find(|&r| sim[q][r] && sim[r][q])
+                .expect("q simulates itself")
+        })
+        .collect();
+    let offsets = edge_offsets(b);
+    let mut edges: Vec<Vec<Edge>> = vec![Vec::new(); n];
+    for q in 0..n {
+        // Edges to little brothers: another edge of q reads at least the same
+        // letters into a state that strictly simulates the target.
+        let out = &b.edges[q];
+        for (i, e) in out.iter().enumerate() {
+            let little = out.iter().enumerate().any(|(j, f)| {
+                j != i
+                    && class[f.target] != class[e.target]
+                    && sim[e.target][f.target]
+                    && reads_within(&letters, &offsets, q, i, j, &e.guard, &f.guard)
+            });
+            if !little {
+                edges[class[q]].push(Edge {
+                    guard: e.guard.clone(),
+                    marks: e.marks.clone(),
+                    target: class[e.target],
+                });
+            }
+        }
+    }
+    for out in edges.iter_mut() {
+        out.sort();
+        out.dedup();
+        drop_subsumed(out);
+    }
+    let mut reduced = Automaton {
+        propositions: b.propositions.clone(),
+        initial: class[b.initial],
+        edges,
+        acceptance_sets: 0,
+        accepting_states: Some((0..n).map(|q| accepting[class[q]]).collect()),
+    };
+    let useful = useful_states(&reduced);
+    if !useful[reduced.initial] {
+        return Automaton {
+            propositions: b.propositions.clone(),
+            initial: 0,
+            edges: vec![Vec::new()],
+            acceptance_sets: 0,
+            accepting_states: Some(vec![false]),
+        };
+    }
+    for out in reduced.edges.iter_mut() {
+        out.retain(|e| useful[e.target]);
+    }
+    renumber(reduced)
+}
+
+/// Reduces a state-based Büchi automaton by direct simulation until a round
+/// changes nothing (automata beyond [`MAX_STATES`] are left as they are).
+pub(crate) fn reduce(mut b: Automaton) -> Automaton {
+    if b.accepting_states.is_none() {
+        return b;
+    }
+    for _ in 0..4 {
+        if b.state_count() > MAX_STATES {
+            break;
+        }
+        let next = reduce_once(&b);
+        let same = next.state_count() == b.state_count() && next.edge_count() == b.edge_count();
+        b = next;
+        if same {
+            break;
+        }
+    }
+    b
+}
