@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
-"""Side-by-side LTL-to-Büchi comparison: chainsynth, spin -f and lbt.
+"""Side-by-side LTL-to-Büchi comparison: chainsynth, ltl2ba, spin -f and lbt.
 
-Needs `cargo build --release` and, for the other columns, Debian's `spin` and
+Needs `cargo build --release` and, for the other columns, ltl2ba 1.1 built
+from source (LTL2BA=path/to/ltl2ba, or on PATH) and Debian's `spin` and
 `lbt` packages. Prints states, transitions and wall time per formula; a tool
 that exceeds the time limit shows `timeout`. Usage: benches/compare_translators.py [LIMIT_SECONDS]
 """
-import re, shutil, subprocess, sys, time
+import os, re, shutil, subprocess, sys, time
 
 LIMIT = float(sys.argv[1]) if len(sys.argv) > 1 else 20.0
 CHAINSYNTH = "target/release/chainsynth"
@@ -24,6 +25,14 @@ def families():
         spin = " && ".join([f"(!g{i+1} U g{i})" for i in range(1, k)] + [f"<> g{k}"])
         lbt = nest("&", [f"U ! g{i+1} g{i}" for i in range(1, k)] + [f"F g{k}"])
         yield ("ordered", k, spot, spin, lbt)
+    for k in [4, 6, 8, 9, 10]:
+        # The strict patrol: g1 infinitely often, and each g_i held, then
+        # left, before g_{i+1} comes.
+        parts = [f"G (g{i} -> (g{i} U (!g{i} U g{i+1})))" for i in range(1, k)]
+        spot = " & ".join(["G F g1"] + parts)
+        spin = " && ".join(["[] <> g1"] + [p.replace("G (", "[] (") for p in parts])
+        lbt = nest("&", ["G F g1"] + [f"G | ! g{i} U g{i} U ! g{i} g{i+1}" for i in range(1, k)])
+        yield ("strict-patrol", k, spot, spin, lbt)
 
 def nest(op, parts):
     out = parts[-1]
@@ -59,6 +68,18 @@ def chainsynth(formula):
     edges = len(re.findall(r"^\[", out, re.M))
     return f"{states}/{edges}/{t*1e3:.0f}ms"
 
+LTL2BA = os.environ.get("LTL2BA") or shutil.which("ltl2ba")
+
+def ltl2ba(formula):
+    if not LTL2BA:
+        return "n/a"
+    out, t = run([LTL2BA, "-f", formula])
+    if out is None:
+        return "timeout"
+    states = len(re.findall(r"^\w+:", out, re.M))
+    edges = len(re.findall(r"^\s*:: ", out, re.M)) + out.count("skip")
+    return f"{states}/{edges}/{t*1e3:.0f}ms"
+
 def spin(formula):
     if not shutil.which("spin"):
         return "n/a"
@@ -83,11 +104,11 @@ def lbt(formula):
     edges = max(0, len(lines) - states)
     return f"{states}/{edges}/{t*1e3:.0f}ms"
 
-print(f"{'family':<13} {'k':>3}  {'chainsynth (states/edges/time)':>32} {'spin -f':>22} {'lbt':>22}")
-dead = {"spin": set(), "lbt": set()}
+print(f"{'family':<13} {'k':>3}  {'chainsynth (states/edges/time)':>32} {'ltl2ba':>22} {'spin -f':>22} {'lbt':>22}")
+dead = {"ltl2ba": set(), "spin": set(), "lbt": set()}
 for name, k, spot, spin_f, lbt_f in families():
     cols = [chainsynth(spot)]
-    for tool, f, fn in [("spin", spin_f, spin), ("lbt", lbt_f, lbt)]:
+    for tool, f, fn in [("ltl2ba", spin_f, ltl2ba), ("spin", spin_f, spin), ("lbt", lbt_f, lbt)]:
         if name in dead[tool]:
             cols.append("timeout")
             continue
@@ -95,4 +116,4 @@ for name, k, spot, spin_f, lbt_f in families():
         if r == "timeout":
             dead[tool].add(name)
         cols.append(r)
-    print(f"{name:<13} {k:>3}  {cols[0]:>32} {cols[1]:>22} {cols[2]:>22}")
+    print(f"{name:<13} {k:>3}  {cols[0]:>32} {cols[1]:>22} {cols[2]:>22} {cols[3]:>22}")

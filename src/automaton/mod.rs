@@ -205,44 +205,29 @@ pub(crate) fn drop_subsumed(out: &mut Vec<Edge>) {
         return;
     }
     let subset = |a: &Marks, b: &Marks| a.iter().all(|i| b.contains(i));
-    out.sort_by_key(|e| e.target);
+    // Within a target, weakest guards first and, among equal guards, most
+    // marks first: an edge can then be subsumed only by one before it, and
+    // only by a kept one (subsumption is transitive), so each edge is
+    // compared with the few kept so far, not with the whole group.
+    out.sort_by(|a, b| {
+        a.target
+            .cmp(&b.target)
+            .then(a.guard.literals().len().cmp(&b.guard.literals().len()))
+            .then(b.marks.len().cmp(&a.marks.len()))
+            .then_with(|| a.cmp(b))
+    });
     let mut kept: Vec<Edge> = Vec::with_capacity(out.len());
-    let mut start = 0;
-    while start < out.len() {
-        let target = out[start].target;
-        let end = start
-            + out[start..]
-                .iter()
-                .take_while(|e| e.target == target)
-                .count();
-        let group = &out[start..end];
-        // A true guard with every mark of the group makes the rest redundant:
-        // the common case (a self-loop), found without comparing pairs.
-        let mut all = Marks::new();
-        for e in group {
-            all.union_with(&e.marks);
+    let mut group_start = 0;
+    for e in out.drain(..) {
+        if kept.get(group_start).is_some_and(|k| k.target != e.target) {
+            group_start = kept.len();
         }
-        if let Some(top) = group
+        let subsumed = kept[group_start..]
             .iter()
-            .find(|e| e.guard.is_top() && subset(&all, &e.marks))
-        {
-            kept.push(top.clone());
-        } else {
-            for (i, e) in group.iter().enumerate() {
-                let redundant = group.iter().enumerate().any(|(j, other)| {
-                    j != i
-                        && e.guard.implies(&other.guard)
-                        && subset(&e.marks, &other.marks)
-                        && !(j > i
-                            && other.guard.implies(&e.guard)
-                            && subset(&other.marks, &e.marks))
-                });
-                if !redundant {
-                    kept.push(e.clone());
-                }
-            }
+            .any(|k| e.guard.implies(&k.guard) && subset(&e.marks, &k.marks));
+        if !subsumed {
+            kept.push(e);
         }
-        start = end;
     }
     *out = kept;
 }

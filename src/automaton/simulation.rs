@@ -22,6 +22,11 @@ use crate::scc::tarjan;
 /// n^2 times the edges of two states.
 const MAX_STATES: usize = 3000;
 
+/// Most work one reduction round may take, counted as pairs of states times
+/// the edges of both (an estimate of the first refinement pass): beyond,
+/// the automaton is left as it is rather than spend seconds on it.
+const MAX_WORK: usize = 20_000_000;
+
 /// Most propositions for which letters are enumerated exactly; beyond, an
 /// edge is matched by one edge whose guard it implies (sound, coarser).
 const MAX_EXACT_PROPOSITIONS: usize = 8;
@@ -95,8 +100,9 @@ fn direct_simulation(b: &Automaton, accepting: &[bool], letters: &Letters) -> Ve
                 .iter()
                 .any(|f| sim[e.target][f.target] && e.guard.implies(&f.guard)),
             Letters::Exact(sets) => {
+                // At most 2^8 letters: four words.
                 let need = &sets[offsets[q] + i];
-                let mut covered = vec![0u64; need.len()];
+                let mut covered = [0u64; 4];
                 for (j, f) in b.edges[r].iter().enumerate() {
                     if sim[e.target][f.target] {
                         for (c, s) in covered.iter_mut().zip(&sets[offsets[r] + j]) {
@@ -108,20 +114,37 @@ fn direct_simulation(b: &Automaton, accepting: &[bool], letters: &Letters) -> Ve
             }
         })
     };
-    loop {
-        let mut changed = false;
-        for q in 0..n {
-            for r in 0..n {
-                if q != r && sim[q][r] && !matched(&sim, q, r) {
-                    sim[q][r] = false;
-                    changed = true;
+    // Every pair is checked once; a pair whose successors lose their
+    // relation is checked again (predecessor pairs go on the work list).
+    let mut predecessors: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for (q, out) in b.edges.iter().enumerate() {
+        for e in out {
+            if predecessors[e.target].last() != Some(&q) {
+                predecessors[e.target].push(q);
+            }
+        }
+    }
+    let mut work: Vec<(usize, usize)> = (0..n)
+        .flat_map(|q| (0..n).map(move |r| (q, r)))
+        .filter(|&(q, r)| q != r && sim[q][r])
+        .collect();
+    let mut queued: Vec<Vec<bool>> = sim.clone();
+    while let Some((q, r)) = work.pop() {
+        queued[q][r] = false;
+        if !sim[q][r] || matched(&sim, q, r) {
+            continue;
+        }
+        sim[q][r] = false;
+        for &p in &predecessors[q] {
+            for &s in &predecessors[r] {
+                if p != s && sim[p][s] && !queued[p][s] {
+                    queued[p][s] = true;
+                    work.push((p, s));
                 }
             }
         }
-        if !changed {
-            return sim;
-        }
     }
+    sim
 }
 
 /// Whether `a` reads no letter that `b` does not.
@@ -222,13 +245,18 @@ fn reduce_once(b: &Automaton) -> Automaton {
 }
 
 /// Reduces a state-based Büchi automaton by direct simulation until a round
-/// changes nothing (automata beyond [`MAX_STATES`] are left as they are).
+/// changes nothing (automata beyond [`MAX_STATES`] or [`MAX_WORK`] are left
+/// as they are).
 pub(crate) fn reduce(mut b: Automaton) -> Automaton {
     if b.accepting_states.is_none() {
         return b;
     }
     for _ in 0..4 {
-        if b.state_count() > MAX_STATES {
+        let n = b.state_count();
+        let work = n
+            .saturating_mul(n)
+            .saturating_mul(b.edge_count().div_ceil(n.max(1)).pow(2));
+        if n > MAX_STATES || work > MAX_WORK {
             break;
         }
         let next = reduce_once(&b);
@@ -239,4 +267,58 @@ pub(crate) fn reduce(mut b: Automaton) -> Automaton {
         }
     }
     b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::automaton::Marks;
+
+    fn edge(guard: Cube, target: usize) -> Edge {
+        Edge {
+            guard,
+            marks: Marks::new(),
+            target,
+        }
+    }
+
+    #[test]
+    fn states_that_simulate_each_other_are_merged() {
+        // 0 -a-> 1, 0 -a-> 2; 1 and 2 both accept and loop on true: one state.
+        let a = Cube::literal(0, true);
+        let b = Automaton {
+            propositions: vec!["a".into()],
+            initial: 0,
+            edges: vec![
+                vec![edge(a.clone(), 1), edge(a, 2)],
+                vec![edge(Cube::top(), 1)],
+                vec![edge(Cube::top(), 2)],
+            ],
+            acceptance_sets: 0,
+            accepting_states: Some(vec![false, true, true]),
+        };
+        let r = reduce(b);
+        assert_eq!(r.state_count(), 2);
+        assert_eq!(r.edge_count(), 2);
+    }
+
+    #[test]
+    fn an_edge_to_a_little_brother_is_dropped() {
+        // From 0, `a` leads to 1 (accepting, loops on a) and `true` to 2
+        // (accepting, loops on true): 2 simulates 1, so the edge to 1 goes.
+        let a = Cube::literal(0, true);
+        let b = Automaton {
+            propositions: vec!["a".into()],
+            initial: 0,
+            edges: vec![
+                vec![edge(a.clone(), 1), edge(Cube::top(), 2)],
+                vec![edge(a, 1)],
+                vec![edge(Cube::top(), 2)],
+            ],
+            acceptance_sets: 0,
+            accepting_states: Some(vec![false, true, true]),
+        };
+        let r = reduce(b);
+        assert_eq!(r.state_count(), 2, "{r:?}");
+    }
 }

@@ -191,16 +191,45 @@ pub const MAX_TERMS: usize = 1_000_000;
 fn prune(mut terms: Vec<Term>, budget: &Budget) -> Vec<Term> {
     terms.sort();
     terms.dedup();
-    // Subsumption is quadratic; past this size it is skipped (it only saves states).
-    if terms.len() > 4000 {
+    // Subsumption is quadratic at worst; past this size it is skipped (it
+    // only saves states).
+    if terms.len() > 20_000 {
         return terms;
     }
-    let mut keep = Vec::with_capacity(terms.len());
-    for i in 0..terms.len() {
+    // A term is subsumed only by a smaller one (fewer literals, obligations
+    // and promises), and subsumption is transitive: visiting terms by size,
+    // each is compared with the kept ones only.
+    let size = |t: &Term| t.guard.literals().len() + t.next.len() + t.promises.len();
+    // One bit per literal, obligation and promise (modulo 64): a term whose
+    // bits are not within another's cannot subsume it, which rules out most
+    // pairs before the exact test.
+    let signature = |t: &Term| -> [u64; 2] {
+        let bit = |x: usize| 1u64 << (x % 64);
+        let literals = t.guard.literals().iter().fold(0, |m, &(p, positive)| {
+            m | bit(2 * p as usize + usize::from(positive))
+        });
+        let obligations = t.next.iter().fold(0, |m, &id| m | bit(id as usize));
+        let promises = t.promises.iter().fold(0, |m, &id| m | bit(id as usize));
+        [literals, obligations | promises.rotate_left(32)]
+    };
+    let signatures: Vec<[u64; 2]> = terms.iter().map(signature).collect();
+    let mut by_size: Vec<usize> = (0..terms.len()).collect();
+    by_size.sort_by_key(|&i| size(&terms[i]));
+    let mut kept: Vec<usize> = Vec::new();
+    let mut keep = vec![false; terms.len()];
+    for i in by_size {
         if !budget.go_on() {
             return Vec::new();
         }
-        keep.push(!(0..terms.len()).any(|j| j != i && terms[j].subsumes(&terms[i])));
+        let [li, oi] = signatures[i];
+        let subsumed = kept.iter().any(|&j| {
+            let [lj, oj] = signatures[j];
+            lj & !li == 0 && oj & !oi == 0 && terms[j].subsumes(&terms[i])
+        });
+        if !subsumed {
+            kept.push(i);
+            keep[i] = true;
+        }
     }
     terms
         .into_iter()

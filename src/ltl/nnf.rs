@@ -76,29 +76,41 @@ fn universal(f: &Formula) -> bool {
 
 /// Whether `f` implies `g` on every word, by the syntactic rules of Somenzi
 /// and Bloem (sound, not complete: `false` means "not shown"). Both are in
-/// negation normal form.
+/// negation normal form. The rules branch on both sides, so the search is
+/// given [`IMPLICATION_STEPS`] steps and answers "not shown" past them.
 fn implies(f: &Formula, g: &Formula) -> bool {
+    let mut steps = IMPLICATION_STEPS;
+    implies_within(f, g, &mut steps)
+}
+
+/// Steps one implication test may take.
+const IMPLICATION_STEPS: usize = 2_000;
+
+fn implies_within(f: &Formula, g: &Formula, steps: &mut usize) -> bool {
     use Formula::*;
     if f == g || matches!(g, True) || matches!(f, False) {
         return true;
     }
+    if *steps == 0 {
+        return false;
+    }
+    *steps -= 1;
+    let mut imp = |a: &Formula, b: &Formula| implies_within(a, b, steps);
     match (f, g) {
-        (_, And(v)) => v.iter().all(|x| implies(f, x)),
-        (Or(v), _) => v.iter().all(|x| implies(x, g)),
-        (_, Or(v)) if v.iter().any(|x| implies(f, x)) => true,
-        (And(v), _) if v.iter().any(|x| implies(x, g)) => true,
+        (_, And(v)) => v.iter().all(|x| imp(f, x)),
+        (Or(v), _) => v.iter().all(|x| imp(x, g)),
+        (_, Or(v)) if v.iter().any(|x| imp(f, x)) => true,
+        (And(v), _) if v.iter().any(|x| imp(x, g)) => true,
         // f => b => a U b; f => b => F b.
-        (_, Until(_, b)) | (_, Finally(b)) if implies(f, b) => true,
+        (_, Until(_, b)) | (_, Finally(b)) if imp(f, b) => true,
         // a R b => b; G a => a.
-        (Release(_, b), _) | (Globally(b), _) if implies(b, g) => true,
+        (Release(_, b), _) | (Globally(b), _) if imp(b, g) => true,
         // f => a & b => a R b.
-        (_, Release(a, b)) if implies(f, a) && implies(f, b) => true,
+        (_, Release(a, b)) if imp(f, a) && imp(f, b) => true,
         // a U b => g when a => g and b => g (one of them holds now).
-        (Until(a, b), _) if implies(a, g) && implies(b, g) => true,
-        (Globally(a), Globally(b)) | (Finally(a), Finally(b)) => implies(a, b),
-        (Until(a, b), Until(c, d)) | (Release(a, b), Release(c, d)) => {
-            implies(a, c) && implies(b, d)
-        }
+        (Until(a, b), _) if imp(a, g) && imp(b, g) => true,
+        (Globally(a), Globally(b)) | (Finally(a), Finally(b)) => imp(a, b),
+        (Until(a, b), Until(c, d)) | (Release(a, b), Release(c, d)) => imp(a, c) && imp(b, d),
         _ => false,
     }
 }
