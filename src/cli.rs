@@ -895,60 +895,67 @@ fn summary(run: &crate::synth::Run) -> String {
         ));
     }
     if let Some(c) = &run.check {
-        match (c.all_visited_at.first(), c.cycle_time) {
-            (Some(first), Some((lo, hi))) => out.push_str(&format!(
-                "cycle time: first {first:.2} s, min {lo:.2} s, max {hi:.2} s\n"
-            )),
-            _ => out.push_str("cycle time: no region to visit\n"),
-        }
-        if let Some(clearance) = c.clearance {
-            out.push_str(&format!(
-                "clearance: at least {clearance:.4} from every obstacle\n"
-            ));
-        }
-        for d in &c.deadlines {
-            out.push_str(&format!(
-                "deadline: {} {}\n",
-                d.constraint,
-                match (d.holds, d.met_at) {
-                    (true, Some(t)) => format!("met at {t:.2} s"),
-                    (true, None) => "holds throughout".to_string(),
-                    (false, _) => format!("MISSED: {}", d.why.as_deref().unwrap_or("not met")),
-                }
-            ));
-        }
-        if !c.deadlines.is_empty() && !c.first_visits.is_empty() {
-            let visits: Vec<String> = c
-                .first_visits
-                .iter()
-                .map(|(name, t)| format!("{name} {t:.2} s"))
-                .collect();
-            out.push_str(&format!("first visits: {}\n", visits.join(", ")));
-        }
-        let deadlines_met = c.deadlines.iter().all(|d| d.holds);
-        out.push_str(&format!(
-            "verification: {} ({} violations, formula {}{})\n",
-            match (c.passed() && deadlines_met, c.formula_holds, c.periodic) {
-                (true, Some(true), true) => "passed",
-                (true, _, _) => "incomplete",
-                (false, _, _) => "FAILED",
-            },
-            c.violations.len(),
-            match c.formula_holds {
-                Some(true) => "holds",
-                Some(false) => "does not hold",
-                None => "not evaluated",
-            },
-            match (c.deadlines.is_empty(), deadlines_met) {
-                (true, _) => "",
-                (false, true) => ", every deadline met",
-                (false, false) => ", a deadline missed",
-            }
-        ));
+        out.push_str(&check_summary(c));
     }
     if let Some(f) = &run.failure {
         out.push_str(&format!("failure: {f}\n"));
     }
+    out
+}
+
+/// The lines of the summary that report the independent check of a run.
+fn check_summary(c: &crate::verify::TrajectoryCheck) -> String {
+    let mut out = String::new();
+    match (c.all_visited_at.first(), c.cycle_time) {
+        (Some(first), Some((lo, hi))) => out.push_str(&format!(
+            "cycle time: first {first:.2} s, min {lo:.2} s, max {hi:.2} s\n"
+        )),
+        _ => out.push_str("cycle time: no region to visit\n"),
+    }
+    if let Some(clearance) = c.clearance {
+        out.push_str(&format!(
+            "clearance: at least {clearance:.4} from every obstacle\n"
+        ));
+    }
+    for d in &c.deadlines {
+        out.push_str(&format!(
+            "deadline: {} {}\n",
+            d.constraint,
+            match (d.holds, d.met_at) {
+                (true, Some(t)) => format!("met at {t:.2} s"),
+                (true, None) => "holds throughout".to_string(),
+                (false, _) => format!("MISSED: {}", d.why.as_deref().unwrap_or("not met")),
+            }
+        ));
+    }
+    if !c.deadlines.is_empty() && !c.first_visits.is_empty() {
+        let visits: Vec<String> = c
+            .first_visits
+            .iter()
+            .map(|(name, t)| format!("{name} {t:.2} s"))
+            .collect();
+        out.push_str(&format!("first visits: {}\n", visits.join(", ")));
+    }
+    let deadlines_met = c.deadlines.iter().all(|d| d.holds);
+    out.push_str(&format!(
+        "verification: {} ({} violations, formula {}{})\n",
+        match (c.passed() && deadlines_met, c.formula_holds, c.periodic) {
+            (true, Some(true), true) => "passed",
+            (true, _, _) => "incomplete",
+            (false, _, _) => "FAILED",
+        },
+        c.violations.len(),
+        match c.formula_holds {
+            Some(true) => "holds",
+            Some(false) => "does not hold",
+            None => "not evaluated",
+        },
+        match (c.deadlines.is_empty(), deadlines_met) {
+            (true, _) => "",
+            (false, true) => ", every deadline met",
+            (false, false) => ", a deadline missed",
+        }
+    ));
     out
 }
 
