@@ -47,6 +47,11 @@ fn a_failed_riccati_solve_gives_no_run_and_says_why() {
     );
     assert!(run.trajectory.is_none() && run.check.is_none());
     let why = run.failure.expect("a failure is reported");
+    assert!(
+        matches!(why, chainsynth::synth::SynthFailure::Control(_)),
+        "{why:?}"
+    );
+    let why = why.to_string();
     assert!(why.contains("Riccati") || why.contains("LQR"), "{why}");
 }
 

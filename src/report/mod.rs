@@ -61,7 +61,7 @@ pub fn run_report(problem: &Problem, run: &Run, model: Model) -> RunReport {
             dt: run.dt,
             hold_steps: run.hold_steps,
             cycle_starts: run.trajectory.as_ref().map(|t| t.cycle_starts.clone()),
-            failure: run.failure.clone(),
+            failure: run.failure.as_ref().map(ToString::to_string),
             details,
         },
     }

@@ -84,6 +84,67 @@ impl Timings {
     }
 }
 
+/// Why a proven answer gave no verified run.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SynthFailure {
+    /// A time or memory limit was reached after the answer was proven.
+    #[error("{limit} was reached {stage}, so no run was made (the answer stands)")]
+    Limit {
+        /// The limit, in words.
+        limit: String,
+        /// Where it was reached.
+        stage: &'static str,
+    },
+    /// The chain is longer than synthesis handles.
+    #[error("synthesis handles chains of order up to {max}: beyond, the discrete Riccati equation cannot be solved accurately in double precision (the answer stands)")]
+    OrderTooHigh {
+        /// The highest order synthesized.
+        max: usize,
+    },
+    /// The waypoints could not be placed or certified.
+    #[error("{0}")]
+    Plan(String),
+    /// The feedback gain could not be computed.
+    #[error("{0}")]
+    Control(String),
+    /// Holding the chain while planning would take too many samples.
+    #[error("holding the chain while planning would take {samples} samples at a period of {period} s, beyond the limit of {limit}")]
+    HoldTooLong {
+        /// Samples the hold would take.
+        samples: f64,
+        /// The sample period (seconds).
+        period: f64,
+        /// Most samples a run may hold.
+        limit: usize,
+    },
+    /// The motion could not be made or simulated.
+    #[error("{0}")]
+    Simulation(String),
+    /// A sample or segment breaks a hard constraint.
+    #[error("verification failed at sample {sample}: {what}")]
+    Violation {
+        /// The sample.
+        sample: usize,
+        /// What is wrong.
+        what: String,
+    },
+    /// The formula does not hold on the run's word.
+    #[error("verification failed: the formula does not hold on the simulated run")]
+    FormulaFails,
+    /// The run holds no complete cycle.
+    #[error("the run is not verified: it holds no complete cycle, so the formula was not evaluated (simulate longer)")]
+    NoCompleteCycle,
+    /// The last cycle does not end where it began.
+    #[error("the run is not verified: its last cycle does not end where it began")]
+    NotPeriodic,
+    /// Timed conjuncts the run does not meet.
+    #[error("the run misses {}", .0.join(", "))]
+    DeadlinesMissed(Vec<String>),
+    /// No run met every deadline of a timed task (its answer is unknown).
+    #[error("{0}")]
+    NoTimedRun(String),
+}
+
 /// Everything a synthesis run produced.
 #[derive(Clone, Debug)]
 pub struct Run {
@@ -102,7 +163,7 @@ pub struct Run {
     /// The independent check of the trajectory.
     pub check: Option<TrajectoryCheck>,
     /// Why a realizable answer produced no verified run, if it did not.
-    pub failure: Option<String>,
+    pub failure: Option<SynthFailure>,
     /// Stage timings.
     pub timings: Timings,
     /// Sample period used.
@@ -252,9 +313,10 @@ fn synthesize_judged(
     timings.plan_ms = ms(started);
     // The limits hold past the decision too: a proven answer stands, but no
     // run is claimed once a limit is reached.
-    let limit_reached = |stage: &str| {
-        crate::limits::exceeded(options.decide.deadline).map(|limit| {
-            format!("{limit} was reached {stage}, so no run was made (the answer stands)")
+    let limit_reached = |stage: &'static str| {
+        crate::limits::exceeded(options.decide.deadline).map(|limit| SynthFailure::Limit {
+            limit: limit.to_string(),
+            stage,
         })
     };
     if let Some(why) = limit_reached("while planning") {
@@ -263,9 +325,9 @@ fn synthesize_judged(
         return run;
     }
     if problem.order > MAX_SYNTHESIS_ORDER {
-        run.failure = Some(format!(
-            "synthesis handles chains of order up to {MAX_SYNTHESIS_ORDER}: beyond, the discrete Riccati equation cannot be solved accurately in double precision (the answer stands)"
-        ));
+        run.failure = Some(SynthFailure::OrderTooHigh {
+            max: MAX_SYNTHESIS_ORDER,
+        });
         return run;
     }
     let started = Instant::now();
@@ -280,11 +342,11 @@ fn synthesize_judged(
     let (polyline, gain) = match (polyline, gain) {
         (Ok(p), Ok(g)) => (p, g),
         (Err(e), _) => {
-            run.failure = Some(e.to_string());
+            run.failure = Some(SynthFailure::Plan(e.to_string()));
             return run;
         }
         (_, Err(e)) => {
-            run.failure = Some(e.to_string());
+            run.failure = Some(SynthFailure::Control(e.to_string()));
             return run;
         }
     };
@@ -305,10 +367,11 @@ fn synthesize_judged(
         if !(hold < crate::sim::MAX_SAMPLES as f64
             && crate::limits::fits(hold as usize, sample_bytes))
         {
-            run.failure = Some(format!(
-                "holding the chain while planning would take {hold} samples at a period of {dt} s, beyond the limit of {}",
-                crate::sim::MAX_SAMPLES
-            ));
+            run.failure = Some(SynthFailure::HoldTooLong {
+                samples: hold,
+                period: dt,
+                limit: crate::sim::MAX_SAMPLES,
+            });
             return false;
         }
         run.hold_steps = hold as usize;
@@ -430,7 +493,7 @@ fn synthesize_judged(
             Ok(Some(done)) => done,
             Ok(None) => unreachable!("stopping at waypoints always gives a motion"),
             Err(e) => {
-                run.failure = Some(e.to_string());
+                run.failure = Some(SynthFailure::Simulation(e.to_string()));
                 run.polyline = Some(polyline);
                 run.gain = Some(gain);
                 run.timings = timings;
@@ -439,21 +502,27 @@ fn synthesize_judged(
         };
         timings.verify_ms = verify_ms;
         timings.simulate_ms = ms(started) - verify_ms;
-        if check.passed() && check.formula_holds.is_none() {
-            run.failure = Some(
-                "the run is not verified: it holds no complete cycle, so the formula was not evaluated (simulate longer)".into(),
-            );
-        } else if check.passed() && !check.periodic {
-            run.failure =
-                Some("the run is not verified: its last cycle does not end where it began".into());
-        } else if !check.passed() {
-            run.failure = Some(match check.violations.first() {
-                Some(v) => format!("verification failed at sample {}: {}", v.sample, v.what),
-                None => {
-                    "verification failed: the formula does not hold on the simulated run".into()
-                }
-            });
-        }
+        run.failure = if !check.passed() {
+            Some(match check.violations.first() {
+                Some(v) => SynthFailure::Violation {
+                    sample: v.sample,
+                    what: v.what.clone(),
+                },
+                None => SynthFailure::FormulaFails,
+            })
+        } else if check.formula_holds.is_none() {
+            Some(SynthFailure::NoCompleteCycle)
+        } else if !check.periodic {
+            Some(SynthFailure::NotPeriodic)
+        } else {
+            let missed: Vec<String> = check
+                .deadlines
+                .iter()
+                .filter(|d| !d.holds)
+                .map(|d| d.constraint.clone())
+                .collect();
+            (!missed.is_empty()).then_some(SynthFailure::DeadlinesMissed(missed))
+        };
         run.trajectory = Some(trajectory);
         run.check = Some(check);
     }

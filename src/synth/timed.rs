@@ -247,8 +247,8 @@ pub(super) fn synthesize_timed(problem: &Problem, options: &SynthOptions) -> Run
                 format!("the best run found misses {}", missed.join(", "))
             }
         }
-        None => match last.as_ref().and_then(|r| r.failure.clone()) {
-            Some(failure) => failure,
+        None => match last.as_ref().and_then(|r| r.failure.as_ref()) {
+            Some(failure) => failure.to_string(),
             None => "no run was made".into(),
         },
     };
@@ -259,7 +259,7 @@ pub(super) fn synthesize_timed(problem: &Problem, options: &SynthOptions) -> Run
     if let Some(tried) = last {
         run.trajectory = tried.trajectory;
         run.check = tried.check;
-        run.failure = Some(run.reason.clone());
+        run.failure = Some(super::SynthFailure::NoTimedRun(run.reason.clone()));
     }
     run
 }
