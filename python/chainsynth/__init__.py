@@ -95,7 +95,10 @@ def load(path: "str | os.PathLike[str]") -> Problem:
 def check(problem: Problem, formula: Optional[str] = None, timeout: Optional[float] = None) -> Answer:
     """Decides realizability of ``problem`` (or of ``formula`` over its regions).
 
-    ``timeout`` in seconds ends in ``UNKNOWN`` with the reason.
+    ``timeout`` in seconds ends in ``UNKNOWN`` with the reason. The
+    certificate is the evidence ``check --certificate`` writes: a lasso of
+    cells or a refutation; for a realizable task with timed conjuncts
+    (``F[0, 30] goal``), the run report that meets every deadline.
     """
     out = json.loads(_native_call(_native.check, problem.name, problem.text, formula, timeout))
     return Answer(verdict=out["verdict"], reason=out["reason"], certificate=out["certificate"], stats=out["stats"])

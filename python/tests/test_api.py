@@ -31,6 +31,17 @@ def test_an_unrealizable_instance_and_another_formula():
     assert cs.check(q, formula="F wall").verdict == "UNREALIZABLE"
 
 
+def test_timed_tasks_are_decided_with_their_proofs():
+    short = cs.check(cs.load(ROOT / "specs" / "timed-too-soon.spec"))
+    assert short.verdict == "UNREALIZABLE"
+    assert short.certificate["refutation"]["kind"] == "deadline-unreachable"
+    met = cs.check(cs.load(ROOT / "specs" / "timed-reach.spec"))
+    assert met.verdict == "REALIZABLE"
+    # The proof of a timed task is its run: the certificate is the run report.
+    deadlines = met.certificate["chainsynth"]["verification"]["deadlines"]
+    assert deadlines and all(d["holds"] for d in deadlines)
+
+
 def test_json_instances_load():
     p = cs.load(INSTANCE)
     assert "goal_0" in p.spec
