@@ -888,11 +888,15 @@ fn summary(run: &crate::synth::Run) -> String {
         ));
     }
     if let Some(m) = run.motion {
-        out.push_str(&format!(
-            "motion: {}, after {:.3} s held at rest while planning\n",
-            m.describe(),
-            run.hold_steps as f64 * run.dt
-        ));
+        out.push_str(&match run.hold_steps {
+            // A timed task's run starts once it is ready (and proven).
+            0 => format!("motion: {}, from the first row\n", m.describe()),
+            held => format!(
+                "motion: {}, after {:.3} s held at rest while planning\n",
+                m.describe(),
+                held as f64 * run.dt
+            ),
+        });
     }
     if let Some(c) = &run.check {
         out.push_str(&check_summary(c));
