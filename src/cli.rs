@@ -474,6 +474,11 @@ fn trials(args: &TrialsArgs) -> Result<i32, Failure> {
     let conf_as_given: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| Failure::Internal(e.to_string()))?;
     let shard = parse_shard(args.shard.as_deref())?;
+    if conf.deadline_bounds.is_some() && args.instances.is_some() {
+        return Err(Failure::BadInput(format!(
+            "error: {name}: deadline_bounds draws timed-reach tasks for generated instances; --instances reads the benchmark's surveillance tasks"
+        )));
+    }
     let problems = match &args.instances {
         Some(dir) => Some(load_instances(dir, &conf, args.repeat_instances)?),
         None => None,

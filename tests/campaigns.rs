@@ -411,3 +411,42 @@ fn gen_writes_reproducible_instances_and_trials_reads_them() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn timed_reach_campaigns_draw_deadlines_and_never_fail_a_declared_trial() {
+    let text = CONF.replace(
+        r#""number_trials": 12"#,
+        r#""number_trials": 8, "deadline_bounds": [2, 40]"#,
+    );
+    let conf = chainsynth::trials::TrialConf::from_json("timed.json", &text).unwrap();
+    let (mut declared, mut refuted) = (0, 0);
+    for k in 0..8 {
+        let p = chainsynth::trials::generate(&conf, 5, k);
+        // The geometry is the benchmark configuration's alone.
+        let plain = chainsynth::trials::TrialConf {
+            deadline_bounds: None,
+            ..conf.clone()
+        };
+        let untimed = chainsynth::trials::generate(&plain, 5, k);
+        assert_eq!(
+            (&p.regions, &p.obstacles, &p.init),
+            (&untimed.regions, &untimed.obstacles, &untimed.init)
+        );
+        assert_eq!(p.timed.len(), p.regions.len());
+        assert!(p
+            .timed
+            .iter()
+            .all(|t| (0.0..=40.0).contains(&t.window().to)));
+        let r = run_trial(k as u64, &p, 40, Controller::Chainsynth, None);
+        assert_ne!(r.summary.score, -1.0, "trial {k}: a declared run missed");
+        declared += usize::from(r.summary.realizable);
+        refuted += usize::from(r.entry.record.realizable == Some(false));
+    }
+    assert!(
+        declared > 0 && refuted > 0,
+        "{declared} realizable, {refuted} refuted"
+    );
+    let bad = CONF.replace(r#""number_trials": 12"#, r#""deadline_bounds": [9, 3]"#);
+    let e = chainsynth::trials::TrialConf::from_json("bad.json", &bad).unwrap_err();
+    assert!(e.contains("deadline_bounds"), "{e}");
+}

@@ -90,6 +90,24 @@ pub fn generate(conf: &TrialConf, seed: u64, index: usize) -> Problem {
     init.resize(d * r, 0.0);
     let goal_names: Vec<String> = regions.iter().map(|g| g.name.clone()).collect();
     let obstacle_names: Vec<String> = obstacle_regions.iter().map(|o| o.name.clone()).collect();
+    // Deadlines are drawn last, so that the instance is the one the
+    // benchmark's configuration alone would give.
+    let (formula, timed) = match conf.deadline_bounds {
+        None => (ltl::surveillance(&goal_names, &obstacle_names), vec![]),
+        Some([t0, t1]) => (
+            ltl::surveillance(&[], &obstacle_names),
+            goal_names
+                .iter()
+                .map(|g| ltl::Timed::Eventually {
+                    window: ltl::Window {
+                        from: 0.0,
+                        to: (rng.uniform(t0, t1) * 100.0).round() / 100.0,
+                    },
+                    what: ltl::Formula::atom(g),
+                })
+                .collect(),
+        ),
+    };
     Problem {
         dims: d,
         order: r,
@@ -102,8 +120,8 @@ pub fn generate(conf: &TrialConf, seed: u64, index: usize) -> Problem {
             y_half.iter().map(|h| -h).collect(),
             y_half.clone(),
         )),
-        formula: ltl::surveillance(&goal_names, &obstacle_names),
-        timed: vec![],
+        formula,
+        timed,
         regions,
         obstacles: obstacle_regions,
         init,

@@ -54,6 +54,11 @@ pub struct TrialConf {
     /// Trial duration range, whole seconds (dynamaestro draws an integer).
     #[serde(default = "default_duration")]
     pub duration_bounds: [u64; 2],
+    /// chainsynth's extension, absent from the benchmark's files: draw
+    /// timed-reach tasks, `G !obstacles & F[0, T_i] goal_i` with each T_i
+    /// uniform in these seconds, instead of the surveillance task.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub deadline_bounds: Option<[f64; 2]>,
 }
 
 fn default_duration() -> [u64; 2] {
@@ -97,6 +102,7 @@ impl TrialConf {
             y: vec![10.0],
             u: vec![1.0],
             duration_bounds: [30, 60],
+            deadline_bounds: None,
         }
     }
 
@@ -197,6 +203,14 @@ impl TrialConf {
                 "duration_bounds",
                 format!("a trial of {d1} s at a period of {p0} s exceeds 1e7 steps"),
             );
+        }
+        if let Some([t0, t1]) = self.deadline_bounds {
+            if !(t0.is_finite() && t1.is_finite() && 0.0 <= t0 && t0 <= t1 && t1 <= 1e6) {
+                return fail(
+                    "deadline_bounds",
+                    "need 0 <= lower <= upper <= 1000000 seconds".into(),
+                );
+            }
         }
         for (key, v, lo) in [("Y", &self.y, 1e-9), ("U", &self.u, 1e-9)] {
             if v.is_empty()
@@ -369,10 +383,13 @@ pub fn run_trial(
         .iter()
         .filter(|g| atoms.contains(&g.name))
         .count();
-    // Declared realizable, safe, and every goal visited at least once in the trial.
-    let satisfied = check
-        .as_ref()
-        .is_some_and(|c| c.violations.is_empty() && (goals == 0 || !c.all_visited_at.is_empty()));
+    // Declared realizable, safe, every goal visited at least once in the
+    // trial, and every deadline of a timed-reach task met.
+    let satisfied = check.as_ref().is_some_and(|c| {
+        c.violations.is_empty()
+            && (goals == 0 || !c.all_visited_at.is_empty())
+            && c.deadlines.iter().all(|d| d.holds)
+    });
     let record = TrialRecord {
         duration,
         start_time: outcome.start_time,
