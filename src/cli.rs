@@ -735,7 +735,7 @@ fn fmt(file: &Path, json: bool) -> Result<i32, Failure> {
             return Err(Failure::BadInput(format!(
                 "error: {}: the formula `{}` cannot be written as a version-0 instance, whose formula is always the benchmark's `{}`",
                 file.display(),
-                p.formula,
+                p.task(),
                 crate::ltl::surveillance(&goals, &obstacles)
             )));
         }
