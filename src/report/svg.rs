@@ -522,27 +522,16 @@ fn visits(problem: &Problem, run: &Run) -> Vec<(usize, f64)> {
         return vec![];
     };
     let d = problem.dims;
-    let mut named = problem.formula.atoms();
-    for timed in &problem.timed {
-        named.extend(timed.atoms());
-    }
+    let named = problem.task_atoms();
     let mut out = Vec::new();
     for (k, g) in problem.regions.iter().enumerate() {
         if !named.contains(&g.name) {
             continue;
         }
-        let inside = |x: &Vec<f64>| match &g.shape {
-            Shape::Box(b) => (0..d).all(|j| b.lo[j] <= x[j] && x[j] <= b.hi[j]),
-            Shape::Polytope(p) => {
-                p.h.iter()
-                    .zip(&p.k)
-                    .all(|(row, kk)| row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>() <= *kk)
-            }
-        };
         let mut was = false;
         let mut count = 0;
         for (s, x) in t.states.iter().enumerate() {
-            let now = inside(x);
+            let now = g.shape.contains(&x[..d]);
             if now && !was && count < 40 {
                 out.push((k, s as f64 * t.dt));
                 count += 1;

@@ -65,6 +65,15 @@ impl Problem {
         ltl::display_task(&self.formula, &self.timed)
     }
 
+    /// The region names the whole task mentions, timed conjuncts included.
+    pub fn task_atoms(&self) -> std::collections::BTreeSet<String> {
+        let mut named = self.formula.atoms();
+        for t in &self.timed {
+            named.extend(t.atoms());
+        }
+        named
+    }
+
     /// Whether every derivative of the initial state is zero.
     pub fn starts_at_rest(&self) -> bool {
         self.init[self.dims..].iter().all(|&v| v == 0.0)

@@ -10,6 +10,8 @@ use crate::geometry::Shape;
 use crate::ltl::{Formula, Timed};
 use crate::spec::Problem;
 
+use super::trajectory::{segment_may_meet_box, shape_contains};
+
 /// The outcome of one timed conjunct.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DeadlineCheck {
@@ -39,7 +41,7 @@ impl Regions<'_> {
     }
 
     fn contains(&self, name: &str, y: &[f64]) -> bool {
-        self.shape(name).is_some_and(|s| inside(s, y))
+        self.shape(name).is_some_and(|s| shape_contains(s, y))
     }
 
     /// Whether `f` holds at the point `y`.
@@ -95,45 +97,11 @@ impl Regions<'_> {
     }
 }
 
-fn inside(s: &Shape, y: &[f64]) -> bool {
-    match s {
-        Shape::Box(b) => y
-            .iter()
-            .enumerate()
-            .all(|(j, v)| b.lo[j] <= *v && *v <= b.hi[j]),
-        Shape::Polytope(p) => {
-            p.h.iter()
-                .zip(&p.k)
-                .all(|(row, k)| row.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() <= *k)
-        }
-    }
-}
-
 /// Whether the segment from `p` to `q` misses the closed shape, proven with
 /// a small inward tolerance (a near-touch does not count as a miss).
 fn misses(s: &Shape, p: &[f64], q: &[f64]) -> bool {
     match s {
-        Shape::Box(b) => {
-            let (mut enter, mut leave) = (0.0f64, 1.0f64);
-            for j in 0..p.len() {
-                let tol = 1e-12 * (1.0 + b.lo[j].abs().max(b.hi[j].abs()));
-                let (lo, hi) = (b.lo[j] - tol, b.hi[j] + tol);
-                let step = q[j] - p[j];
-                if step == 0.0 {
-                    if p[j] < lo || p[j] > hi {
-                        return true;
-                    }
-                    continue;
-                }
-                let (t0, t1) = ((lo - p[j]) / step, (hi - p[j]) / step);
-                enter = enter.max(t0.min(t1));
-                leave = leave.min(t0.max(t1));
-                if enter > leave {
-                    return true;
-                }
-            }
-            false
-        }
+        Shape::Box(b) => !segment_may_meet_box(p, q, &b.lo, &b.hi),
         Shape::Polytope(poly) => poly.h.iter().zip(&poly.k).any(|(row, k)| {
             let dot = |y: &[f64]| row.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
             let tol = 1e-12 * (1.0 + k.abs());
@@ -254,10 +222,7 @@ pub fn check_deadlines(problem: &Problem, positions: &[&[f64]], dt: f64) -> Vec<
 /// The first sample time at which each region named by the task holds the
 /// position, in the order of the problem's regions.
 pub fn first_visits(problem: &Problem, positions: &[&[f64]], dt: f64) -> Vec<(String, f64)> {
-    let mut named = problem.formula.atoms();
-    for t in &problem.timed {
-        named.extend(t.atoms());
-    }
+    let named = problem.task_atoms();
     problem
         .regions
         .iter()
@@ -265,7 +230,7 @@ pub fn first_visits(problem: &Problem, positions: &[&[f64]], dt: f64) -> Vec<(St
         .filter_map(|r| {
             positions
                 .iter()
-                .position(|y| inside(&r.shape, y))
+                .position(|y| shape_contains(&r.shape, y))
                 .map(|k| (r.name.clone(), k as f64 * dt))
         })
         .collect()

@@ -79,7 +79,7 @@ impl TrajectoryCheck {
     }
 }
 
-fn shape_contains(s: &Shape, y: &[f64]) -> bool {
+pub(super) fn shape_contains(s: &Shape, y: &[f64]) -> bool {
     match s {
         Shape::Box(b) => y
             .iter()
@@ -96,7 +96,7 @@ fn shape_contains(s: &Shape, y: &[f64]) -> bool {
 /// Whether the segment from `p` to `q` may meet the closed box: the
 /// intersection of the per-axis parameter intervals with [0, 1], computed with
 /// a small outward tolerance, is not empty. Conservative: near-touches count.
-fn segment_may_meet_box(p: &[f64], q: &[f64], lo: &[f64], hi: &[f64]) -> bool {
+pub(super) fn segment_may_meet_box(p: &[f64], q: &[f64], lo: &[f64], hi: &[f64]) -> bool {
     let (mut enter, mut leave) = (0.0f64, 1.0f64);
     for j in 0..p.len() {
         let tol = 1e-12 * (1.0 + lo[j].abs().max(hi[j].abs()));
