@@ -110,13 +110,7 @@ fn scatter(title: &str, x_label: &str, series: &[(&str, Vec<Point>)]) -> Result<
                 .label(format!("{name}: not declared realizable (0)"))
                 .legend(move |(x, y)| TriangleMarker::new((x + 6, y), 4, c.stroke_width(1)));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 10))
-            .draw()
+        super::draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 10)
             .map_err(|e| format!("{e:?}"))?;
         root.present().map_err(|e| format!("{e:?}"))?;
     }

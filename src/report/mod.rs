@@ -7,6 +7,8 @@ mod svg;
 pub use campaign::campaign_plots;
 pub use svg::{picture, picture_on, PictureError};
 
+use plotters::coord::CoordTranslate;
+use plotters::prelude::*;
 use serde_json::{json, Value};
 
 use crate::control::Model;
@@ -29,9 +31,10 @@ pub fn run_report(problem: &Problem, run: &Run, model: Model) -> RunReport {
         .trajectory
         .as_ref()
         .map(|t| record::rows(&t.states, &t.inputs, t.dt, run.decision_time));
-    let duration = run.trajectory.as_ref().map_or(0, |t| {
-        (t.states.len().saturating_sub(1) as f64 * t.dt).ceil() as u64
-    });
+    let duration = run
+        .trajectory
+        .as_ref()
+        .map_or(0, |t| t.duration().ceil() as u64);
     let mut details = serde_json::Map::new();
     let mut put = |key: &str, value: Value| {
         details.insert(key.to_string(), value);
@@ -65,4 +68,24 @@ pub fn run_report(problem: &Problem, run: &Run, model: Model) -> RunReport {
             details,
         },
     }
+}
+
+/// The legend box every plot here draws: white, framed, at `position`.
+fn draw_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_size: u32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", font_size))
+        .draw()
+}
+
+/// A legend key: a short line in `colour`.
+fn line_key(colour: RGBColor, width: u32) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], colour.stroke_width(width))
 }

@@ -10,6 +10,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::{draw_legend, line_key};
 use crate::geometry::Shape;
 use crate::spec::Problem;
 use crate::synth::Run;
@@ -105,9 +106,26 @@ pub fn picture_on(
                 }
             }
         }
-        let (states, inputs) = bottom.split_vertically(SERIES);
-        state_series(&states, problem, run)?;
-        input_series(&inputs, problem, run)?;
+        if let Some(t) = &run.trajectory {
+            let (states, inputs) = bottom.split_vertically(SERIES);
+            let entries = problem.dims * problem.order;
+            let state = Series {
+                caption: "state against time (dashed: goal visits)",
+                y_desc: "state (units, units/s, ...)".into(),
+                rows: &t.states,
+                names: (0..entries).map(|c| state_name(c, problem.dims)).collect(),
+                bounds: None,
+            };
+            series(&states, problem, run, &state)?;
+            let input = Series {
+                caption: "input against time (dotted: the bounds of U)",
+                y_desc: format!("input u = y^({}) ", problem.order),
+                rows: &t.inputs,
+                names: (0..problem.dims).map(|c| format!("u{}", c + 1)).collect(),
+                bounds: problem.input.as_box(),
+            };
+            series(&inputs, problem, run, &input)?;
+        }
         root.present().map_err(drawing)?;
     }
     Ok(svg)
@@ -436,7 +454,7 @@ fn map(
             ))
             .map_err(drawing)?
             .label("planned path")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], PLANNED.stroke_width(1)));
+            .legend(line_key(PLANNED, 1));
         chart
             .draw_series(points.iter().map(|&q| Circle::new(q, 2, PLANNED.filled())))
             .map_err(drawing)?;
@@ -444,41 +462,49 @@ fn map(
     if let Some(t) = &run.trajectory {
         let points: Vec<(f64, f64)> = thinned(&t.states).iter().map(|x| (x[i], x[j])).collect();
         chart
-            .draw_series(LineSeries::new(points.clone(), TRAJECTORY.stroke_width(2)))
-            .map_err(drawing)?
-            .label("simulated trajectory")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 14, y)], TRAJECTORY.stroke_width(2))
-            });
-        chart
             .draw_series(arrows(&points, (x1 - x0, y1 - y0)))
             .map_err(drawing)?;
-        if let Some(&end) = points.last() {
-            chart
-                .draw_series(std::iter::once(Cross::new(end, 6, BLACK.stroke_width(2))))
-                .map_err(drawing)?
-                .label("end")
-                .legend(|(x, y)| Cross::new((x + 7, y), 4, BLACK.stroke_width(2)));
-        }
+        trace(&mut chart, &points)?;
     }
     let start = problem.start();
+    mark_start(&mut chart, (start[i], start[j]))?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 11).map_err(drawing)?;
+    Ok(())
+}
+
+/// The simulated trajectory, with a cross at its end.
+fn trace(
+    chart: &mut ChartContext<'_, SVGBackend, Plane>,
+    points: &[(f64, f64)],
+) -> Result<(), PictureError> {
     chart
-        .draw_series(std::iter::once(Circle::new(
-            (start[i], start[j]),
-            5,
-            BLACK.filled(),
-        )))
+        .draw_series(LineSeries::new(
+            points.iter().copied(),
+            TRAJECTORY.stroke_width(2),
+        ))
+        .map_err(drawing)?
+        .label("simulated trajectory")
+        .legend(line_key(TRAJECTORY, 2));
+    if let Some(&end) = points.last() {
+        chart
+            .draw_series(std::iter::once(Cross::new(end, 6, BLACK.stroke_width(2))))
+            .map_err(drawing)?
+            .label("end")
+            .legend(|(x, y)| Cross::new((x + 7, y), 4, BLACK.stroke_width(2)));
+    }
+    Ok(())
+}
+
+/// The start, a black dot.
+fn mark_start(
+    chart: &mut ChartContext<'_, SVGBackend, Plane>,
+    start: (f64, f64),
+) -> Result<(), PictureError> {
+    chart
+        .draw_series(std::iter::once(Circle::new(start, 5, BLACK.filled())))
         .map_err(drawing)?
         .label("start")
         .legend(|(x, y)| Circle::new((x + 7, y), 4, BLACK.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 11))
-        .draw()
-        .map_err(drawing)?;
     Ok(())
 }
 
@@ -595,8 +621,8 @@ fn series_chart<'a, 'b>(
 }
 
 /// Vertical lines at each goal visit, labelled once per goal.
-fn mark_visits<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Plane>,
+fn mark_visits(
+    chart: &mut ChartContext<'_, SVGBackend, Plane>,
     problem: &Problem,
     run: &Run,
     range: (f64, f64),
@@ -611,7 +637,7 @@ fn mark_visits<DB: DrawingBackend>(
                 3,
                 colour.stroke_width(1),
             ))
-            .map_err(|e| PictureError::Drawing(format!("{e:?}")))?;
+            .map_err(drawing)?;
         if labelled.insert(k) {
             chart
                 .draw_series(std::iter::once(Text::new(
@@ -619,31 +645,41 @@ fn mark_visits<DB: DrawingBackend>(
                     (t, range.1),
                     ("sans-serif", 10).into_font().color(&colour),
                 )))
-                .map_err(|e| PictureError::Drawing(format!("{e:?}")))?;
+                .map_err(drawing)?;
         }
     }
     Ok(())
 }
 
-fn state_series(
+/// One panel of time series: a line per entry of `rows`, named `names`,
+/// with `bounds` (per entry) dotted when given.
+struct Series<'a> {
+    caption: &'static str,
+    y_desc: String,
+    rows: &'a [Vec<f64>],
+    names: Vec<String>,
+    bounds: Option<&'a crate::geometry::BoxRegion>,
+}
+
+fn series(
     area: &DrawingArea<SVGBackend, Shift>,
     problem: &Problem,
     run: &Run,
+    panel: &Series,
 ) -> Result<(), PictureError> {
     let Some(t) = &run.trajectory else {
         return Ok(());
     };
-    let duration = t.states.len().saturating_sub(1) as f64 * t.dt;
-    let range = value_range(&t.states, &[]);
-    let mut chart = series_chart(
-        area,
-        "state against time (dashed: goal visits)",
-        "state (units, units/s, ...)",
-        duration,
-        range,
-    )?;
-    let rows = thinned(&t.states.iter().enumerate().collect::<Vec<_>>());
-    for c in 0..problem.dims * problem.order {
+    let duration = t.duration();
+    let limits: Vec<f64> = panel
+        .bounds
+        .iter()
+        .flat_map(|b| b.lo.iter().chain(&b.hi).copied())
+        .collect();
+    let range = value_range(panel.rows, &limits);
+    let mut chart = series_chart(area, panel.caption, &panel.y_desc, duration, range)?;
+    let rows = thinned(&panel.rows.iter().enumerate().collect::<Vec<_>>());
+    for (c, name) in panel.names.iter().enumerate() {
         let colour = PALETTE[c % PALETTE.len()];
         chart
             .draw_series(LineSeries::new(
@@ -651,63 +687,10 @@ fn state_series(
                 colour.stroke_width(1),
             ))
             .map_err(drawing)?
-            .label(state_name(c, problem.dims))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 14, y)], colour.stroke_width(2))
-            });
-    }
-    mark_visits(&mut chart, problem, run, range)?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 10))
-        .draw()
-        .map_err(drawing)?;
-    Ok(())
-}
-
-fn input_series(
-    area: &DrawingArea<SVGBackend, Shift>,
-    problem: &Problem,
-    run: &Run,
-) -> Result<(), PictureError> {
-    let Some(t) = &run.trajectory else {
-        return Ok(());
-    };
-    let duration = t.states.len().saturating_sub(1) as f64 * t.dt;
-    let bounds = match &problem.input {
-        Shape::Box(b) => Some((b.lo.clone(), b.hi.clone())),
-        Shape::Polytope(_) => None,
-    };
-    let limits: Vec<f64> = bounds
-        .iter()
-        .flat_map(|(lo, hi)| lo.iter().chain(hi).copied())
-        .collect();
-    let range = value_range(&t.inputs, &limits);
-    let mut chart = series_chart(
-        area,
-        "input against time (dotted: the bounds of U)",
-        &format!("input u = y^({}) ", problem.order),
-        duration,
-        range,
-    )?;
-    let rows = thinned(&t.inputs.iter().enumerate().collect::<Vec<_>>());
-    for c in 0..problem.dims {
-        let colour = PALETTE[c % PALETTE.len()];
-        chart
-            .draw_series(LineSeries::new(
-                rows.iter().map(|(k, u)| (*k as f64 * t.dt, u[c])),
-                colour.stroke_width(1),
-            ))
-            .map_err(drawing)?
-            .label(format!("u{}", c + 1))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 14, y)], colour.stroke_width(2))
-            });
-        if let Some((lo, hi)) = &bounds {
-            for v in [lo[c], hi[c]] {
+            .label(name)
+            .legend(line_key(colour, 2));
+        if let Some(b) = panel.bounds {
+            for v in [b.lo[c], b.hi[c]] {
                 chart
                     .draw_series(DashedLineSeries::new(
                         vec![(0.0, v), (duration, v)],
@@ -720,14 +703,7 @@ fn input_series(
         }
     }
     mark_visits(&mut chart, problem, run, range)?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 10))
-        .draw()
-        .map_err(drawing)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 10).map_err(drawing)?;
     Ok(())
 }
 
@@ -738,10 +714,7 @@ fn position_against_time(
     run: &Run,
 ) -> Result<(), PictureError> {
     let ((y0, y1), _) = extent(problem, 0, 0);
-    let duration = run
-        .trajectory
-        .as_ref()
-        .map_or(1.0, |t| t.states.len().saturating_sub(1) as f64 * t.dt);
+    let duration = run.trajectory.as_ref().map_or(1.0, |t| t.duration());
     let mut chart = series_chart(
         area,
         "position y1 against time (bands: regions and obstacles)",
@@ -749,79 +722,44 @@ fn position_against_time(
         duration,
         (y0, y1),
     )?;
-    let band = |s: &Shape| bounds(s, 1).map(|(lo, hi)| (lo[0], hi[0]));
-    for (k, g) in problem.regions.iter().enumerate() {
-        let colour = PALETTE[k % PALETTE.len()];
-        if let Some((lo, hi)) = band(&g.shape) {
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(0.0, lo), (duration, hi)],
-                    colour.mix(0.3).filled(),
-                )))
-                .map_err(drawing)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    g.name.clone(),
-                    (0.0, hi),
-                    ("sans-serif", 11).into_font().color(&colour),
-                )))
-                .map_err(drawing)?;
-        }
-    }
-    for o in &problem.obstacles {
-        if let Some((lo, hi)) = band(&o.shape) {
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(0.0, lo), (duration, hi)],
-                    OBSTACLE.mix(0.75).filled(),
-                )))
-                .map_err(drawing)?;
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    o.name.clone(),
-                    (0.0, hi),
-                    ("sans-serif", 11).into_font().color(&BLACK),
-                )))
-                .map_err(drawing)?;
-        }
+    let regions = problem.regions.iter().enumerate().map(|(k, g)| {
+        (
+            g,
+            PALETTE[k % PALETTE.len()].mix(0.3),
+            PALETTE[k % PALETTE.len()],
+        )
+    });
+    let obstacles = problem
+        .obstacles
+        .iter()
+        .map(|o| (o, OBSTACLE.mix(0.75), BLACK));
+    for (region, fill, ink) in regions.chain(obstacles) {
+        let Some((lo, hi)) = bounds(&region.shape, 1) else {
+            continue;
+        };
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(0.0, lo[0]), (duration, hi[0])],
+                fill.filled(),
+            )))
+            .map_err(drawing)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                region.name.clone(),
+                (0.0, hi[0]),
+                ("sans-serif", 11).into_font().color(&ink),
+            )))
+            .map_err(drawing)?;
     }
     if let Some(t) = &run.trajectory {
         let points: Vec<(f64, f64)> = thinned(&t.states.iter().enumerate().collect::<Vec<_>>())
             .iter()
             .map(|(k, x)| (*k as f64 * t.dt, x[0]))
             .collect();
-        chart
-            .draw_series(LineSeries::new(points.clone(), TRAJECTORY.stroke_width(2)))
-            .map_err(drawing)?
-            .label("simulated trajectory")
-            .legend(|(x, y)| {
-                PathElement::new(vec![(x, y), (x + 14, y)], TRAJECTORY.stroke_width(2))
-            });
-        if let Some(&end) = points.last() {
-            chart
-                .draw_series(std::iter::once(Cross::new(end, 6, BLACK.stroke_width(2))))
-                .map_err(drawing)?
-                .label("end")
-                .legend(|(x, y)| Cross::new((x + 7, y), 4, BLACK.stroke_width(2)));
-        }
+        trace(&mut chart, &points)?;
     }
-    chart
-        .draw_series(std::iter::once(Circle::new(
-            (0.0, problem.start()[0]),
-            5,
-            BLACK.filled(),
-        )))
-        .map_err(drawing)?
-        .label("start")
-        .legend(|(x, y)| Circle::new((x + 7, y), 4, BLACK.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 11))
-        .draw()
-        .map_err(drawing)?;
+    mark_start(&mut chart, (0.0, problem.start()[0]))?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 11).map_err(drawing)?;
     Ok(())
 }
 

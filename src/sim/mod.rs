@@ -60,6 +60,13 @@ pub struct Trajectory {
     pub cycle_starts: Vec<usize>,
 }
 
+impl Trajectory {
+    /// Seconds from the first sample to the last.
+    pub fn duration(&self) -> f64 {
+        self.states.len().saturating_sub(1) as f64 * self.dt
+    }
+}
+
 /// Most samples one run may hold; memory is checked too, before allocating.
 pub const MAX_SAMPLES: usize = 100_000_000;
 
