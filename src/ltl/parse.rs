@@ -282,17 +282,13 @@ impl Parser<'_> {
         options.contains(&text).then_some(canonical)
     }
 
-    /// Whether the token after the next one opens an interval (`U[`).
-    fn next_is_window(&self) -> bool {
+    /// Whether the token `ahead` places past the next one opens an interval:
+    /// 0 just after `F` or `G` (`F[`), 1 when the next token is `U` (`U[`).
+    fn window_at(&self, ahead: usize) -> bool {
         matches!(
-            self.tokens.get(self.pos + 1).map(|t| &t.token),
+            self.tokens.get(self.pos + ahead).map(|t| &t.token),
             Some(Token::Symbol("["))
         )
-    }
-
-    /// Whether the next token opens an interval (after `F` or `G`).
-    fn next_is_window_here(&self) -> bool {
-        matches!(self.peek(), Some(Token::Symbol("[")))
     }
 
     /// The end of the last token read.
@@ -460,7 +456,7 @@ impl Parser<'_> {
         let left_start = self.here().start;
         let left = self.unary()?;
         let result = match self.peek_is(&["U", "R", "V", "W", "M"]) {
-            Some("U") if self.next_is_window() => {
+            Some("U") if self.window_at(1) => {
                 self.pos += 1;
                 let window = self.window()?;
                 let right = self.binary()?;
@@ -507,7 +503,7 @@ impl Parser<'_> {
         }
         let op_start = self.here().start;
         self.pos += 1;
-        if op != "!" && self.next_is_window_here() {
+        if op != "!" && self.window_at(0) {
             let window = self.window()?;
             self.enter()?;
             let operand = self.unary()?;

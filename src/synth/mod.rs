@@ -181,6 +181,33 @@ pub struct Run {
 }
 
 impl Run {
+    /// An answer, before any run is made: the decision was proven
+    /// `timings.decide_ms` after `start_time`.
+    fn answer(
+        problem: &Problem,
+        verdict: Realizability,
+        stats: DecisionStats,
+        start_time: Stamp,
+        timings: Timings,
+    ) -> Run {
+        Run {
+            reason: reason(&verdict, problem),
+            verdict,
+            stats,
+            polyline: None,
+            gain: None,
+            trajectory: None,
+            check: None,
+            failure: None,
+            decision_time: start_time.after(timings.decide_ms / 1e3),
+            timings,
+            dt: problem.period.unwrap_or(DEFAULT_PERIOD),
+            start_time,
+            hold_steps: 0,
+            motion: None,
+        }
+    }
+
     /// Whether the run was made and verified: no violation, and the formula
     /// evaluated and holding on complete, periodic cycles.
     pub fn verified(&self) -> bool {
@@ -282,23 +309,7 @@ fn synthesize_judged(
         witness_ms: whole_ms - decide_ms,
         ..Timings::default()
     };
-    let decision_time = start_time.after(timings.decide_ms / 1e3);
-    let mut run = Run {
-        reason: reason(&verdict, problem),
-        verdict,
-        stats,
-        polyline: None,
-        gain: None,
-        trajectory: None,
-        check: None,
-        failure: None,
-        timings: timings.clone(),
-        dt,
-        start_time,
-        decision_time,
-        hold_steps: 0,
-        motion: None,
-    };
+    let mut run = Run::answer(problem, verdict, stats, start_time, timings.clone());
     let Realizability::Realizable(witness) = &run.verdict else {
         return run;
     };

@@ -16,7 +16,7 @@ use crate::product::{decide, DecisionStats, Realizability, UnknownReason};
 use crate::record::Stamp;
 use crate::spec::Problem;
 
-use super::{synthesize_judged, Run, Start, SynthOptions, Timings, DEFAULT_PERIOD};
+use super::{synthesize_judged, Run, Start, SynthOptions, Timings};
 
 /// A box holding every position reachable from the start by time `t`, cut
 /// to the workspace; `None` unless the start is at rest and U and Y are
@@ -157,7 +157,7 @@ fn schedules(problem: &Problem) -> Vec<Formula> {
     out
 }
 
-/// An answer without a run.
+/// An answer without a run, proven `decide_ms` after `start_time`.
 fn answer_only(
     problem: &Problem,
     verdict: Realizability,
@@ -165,25 +165,11 @@ fn answer_only(
     start_time: Stamp,
     decide_ms: f64,
 ) -> Run {
-    Run {
-        reason: crate::product::reason(&verdict, problem),
-        verdict,
-        stats,
-        polyline: None,
-        gain: None,
-        trajectory: None,
-        check: None,
-        failure: None,
-        timings: Timings {
-            decide_ms,
-            ..Timings::default()
-        },
-        dt: problem.period.unwrap_or(DEFAULT_PERIOD),
-        start_time,
-        decision_time: start_time.after(decide_ms / 1e3),
-        hold_steps: 0,
-        motion: None,
-    }
+    let timings = Timings {
+        decide_ms,
+        ..Timings::default()
+    };
+    Run::answer(problem, verdict, stats, start_time, timings)
 }
 
 /// [`super::synthesize`] for a task with timed conjuncts.
