@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use clap::{Parser, Subcommand};
 
 use crate::automaton::{degeneralize, write_dot, write_hoa};
-use crate::product::{self, DecideOptions, Verdict};
+use crate::product::{DecideOptions, Verdict};
 use crate::spec::{self, Problem};
 use crate::syntax::SpecErrors;
 
@@ -410,42 +410,32 @@ fn check(
     let p = load_with_formula(problem)?;
     let options = decide_options(limits)?;
     let started = Instant::now();
-    let (verdict, stats, run) = crate::synth::check(&p, &options);
+    let checked = crate::synth::check(&p, &options);
     let elapsed = started.elapsed();
-    let reason = match &run {
-        Some(run) => run.reason.clone(),
-        None => product::reason(&verdict, &p),
-    };
+    let verdict = checked.verdict.verdict();
     if json {
-        let unknown = match &verdict {
+        let unknown = match &checked.verdict {
             crate::product::Realizability::Unknown(why) => Some(why.kind()),
             _ => None,
         };
         let value = serde_json::json!({
-            "verdict": verdict.verdict(),
+            "verdict": verdict,
             "unknown": unknown,
-            "reason": reason,
+            "reason": checked.reason,
             "formula": p.task(),
-            "stats": stats,
+            "stats": checked.stats,
             "seconds": elapsed.as_secs_f64(),
         });
         say(&format!("{value}\n"));
     } else {
-        say(&format!("{}\n{reason}\n", verdict.verdict()));
+        say(&format!("{verdict}\n{}\n", checked.reason));
     }
     if let Some(path) = certificate {
-        // A timed task is proven realizable by its run: the evidence is
-        // the run report, which `verify` checks like `synth -o`'s.
-        let text = match &run {
-            Some(run) if run.verified() => serde_json::to_string_pretty(
-                &crate::report::run_report(&p, run, crate::control::Model::Euler),
-            ),
-            _ => serde_json::to_string_pretty(&crate::certificate::Certificate::new(&p, &verdict)),
-        }
-        .map_err(|e| Failure::Internal(e.to_string()))?;
+        let text = serde_json::to_string_pretty(&crate::report::evidence(&p, &checked))
+            .map_err(|e| Failure::Internal(e.to_string()))?;
         save(path, text.as_bytes())?;
     }
-    Ok(verdict.verdict().exit_code())
+    Ok(verdict.exit_code())
 }
 
 fn gen(conf: &ConfArgs, seed: u64, count: usize, out: Option<&Path>) -> Result<i32, Failure> {

@@ -32,7 +32,7 @@ fn shipped_specs_parse_and_get_their_stated_answers() {
             .lines()
             .find_map(|l| l.strip_prefix("# expect: "))
             .unwrap_or_else(|| panic!("{} has no `# expect:` line", f.display()));
-        let (verdict, _, _) = chainsynth::synth::check(&p, &DecideOptions::default());
+        let verdict = chainsynth::synth::check(&p, &DecideOptions::default()).verdict;
         let got = match verdict {
             Realizability::Realizable(_) => "REALIZABLE",
             Realizability::Unrealizable(_) => "UNREALIZABLE",

@@ -51,7 +51,8 @@ fn world(dims: usize, order: u32, goal: &[(f64, f64)], deadline: f64) -> String 
 /// The answer's proof, checked by the independent verifier: the run report
 /// for REALIZABLE, the certificate for UNREALIZABLE.
 fn proof_holds(p: &spec::Problem) -> Verdict {
-    let (answer, _, run) = check(p, &DecideOptions::default());
+    let checked = check(p, &DecideOptions::default());
+    let (answer, run) = (checked.verdict, checked.run);
     match answer.verdict() {
         Verdict::Realizable => {
             let run = run.expect("a timed task's answer comes with its run");
@@ -137,7 +138,7 @@ fn a_wall_inside_the_reach_box_refutes_what_distance_alone_does_not() {
         6f64.sqrt()
     );
     assert_eq!(proof_holds(&p), Verdict::Unrealizable);
-    let (answer, _, _) = check(&p, &DecideOptions::default());
+    let answer = check(&p, &DecideOptions::default()).verdict;
     let cert = Certificate::new(&p, &answer);
     assert!(matches!(
         cert.refutation,
@@ -162,7 +163,7 @@ fn the_untimed_part_refutes_the_whole_task() {
 #[test]
 fn tampered_deadline_certificates_fail() {
     let p = parse(&world(2, 2, &[(8.0, 9.0), (-1.0, 1.0)], 3.0));
-    let (answer, _, _) = check(&p, &DecideOptions::default());
+    let answer = check(&p, &DecideOptions::default()).verdict;
     let cert = Certificate::new(&p, &answer);
     assert_eq!(verify_certificate(&p, &cert), CertificateCheck::Valid);
     let tamper = |f: &dyn Fn(&mut Refutation)| {

@@ -5,7 +5,7 @@
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use chainsynth::product::{reason, DecideOptions};
+use chainsynth::product::DecideOptions;
 use chainsynth::spec::{self, Format, Problem};
 
 /// Parses a spec file or a version-0 JSON instance; bad input raises
@@ -48,27 +48,12 @@ fn check(name: &str, text: &str, formula: Option<&str>, timeout: Option<f64>) ->
         }
         options.deadline = Some(std::time::Instant::now() + std::time::Duration::from_secs_f64(t));
     }
-    let (answer, stats, run) = chainsynth::synth::check(&p, &options);
-    // A timed task's realizable answer is proven by its run: the
-    // certificate is then the run report, as `check --certificate` writes.
-    let certificate = match &run {
-        Some(run) if run.verified() => serde_json::to_value(chainsynth::report::run_report(
-            &p,
-            run,
-            chainsynth::control::Model::Euler,
-        )),
-        _ => serde_json::to_value(chainsynth::certificate::Certificate::new(&p, &answer)),
-    }
-    .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    let reason = match &run {
-        Some(run) => run.reason.clone(),
-        None => reason(&answer, &p),
-    };
+    let checked = chainsynth::synth::check(&p, &options);
     json(&serde_json::json!({
-        "verdict": answer.verdict(),
-        "reason": reason,
-        "certificate": certificate,
-        "stats": stats,
+        "verdict": checked.verdict.verdict(),
+        "reason": checked.reason,
+        "certificate": chainsynth::report::evidence(&p, &checked),
+        "stats": checked.stats,
     }))
 }
 

@@ -9,13 +9,15 @@ pub use svg::{picture, picture_on, PictureError};
 
 use plotters::coord::CoordTranslate;
 use plotters::prelude::*;
+use serde::Serialize;
 use serde_json::{json, Value};
 
+use crate::certificate::Certificate;
 use crate::control::Model;
 use crate::product::Realizability;
 use crate::record::{self, RunFields, RunReport, TrialRecord};
 use crate::spec::{self, Problem};
-use crate::synth::Run;
+use crate::synth::{Checked, Run};
 
 /// The instance as version-0 JSON (geometry, Xinit and period: the
 /// instance format has no other formula than the benchmark's).
@@ -67,6 +69,28 @@ pub fn run_report(problem: &Problem, run: &Run, model: Model) -> RunReport {
             failure: run.failure.as_ref().map(ToString::to_string),
             details,
         },
+    }
+}
+
+/// What `check --certificate` writes: the certificate of the answer, or,
+/// for a timed task proven realizable by its run, that run's report (which
+/// `verify` checks like `synth -o`'s).
+#[derive(Serialize)]
+#[serde(untagged)]
+pub enum Evidence {
+    /// A lasso of cells, a refutation, or nothing for an unknown answer.
+    Certificate(Certificate),
+    /// The verified run of a timed task.
+    Run(Box<RunReport>),
+}
+
+/// The evidence of an answer of [`crate::synth::check`].
+pub fn evidence(problem: &Problem, checked: &Checked) -> Evidence {
+    match &checked.run {
+        Some(run) if run.verified() => {
+            Evidence::Run(Box::new(run_report(problem, run, Model::Euler)))
+        }
+        _ => Evidence::Certificate(Certificate::new(problem, &checked.verdict)),
     }
 }
 

@@ -251,6 +251,19 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
     }
 }
 
+/// An answer of [`check`], with the run that proves it when the task is timed.
+#[derive(Clone, Debug)]
+pub struct Checked {
+    /// The answer.
+    pub verdict: Realizability,
+    /// Its one-sentence reason.
+    pub reason: String,
+    /// Sizes seen while deciding.
+    pub stats: DecisionStats,
+    /// For a task with timed conjuncts, the run made to decide it.
+    pub run: Option<Run>,
+}
+
 /// Decides realizability; for a task with timed conjuncts that takes a run
 /// (the proof of a realizable answer is a run that meets every deadline),
 /// which is returned with the answer.
@@ -259,23 +272,30 @@ pub fn synthesize(problem: &Problem, options: &SynthOptions) -> Run {
 /// ```
 /// let p = chainsynth::spec::parse("s", "system { dims 1 order 2 input box [-1, 1] period 0.05 }
 ///     workspace box [-10, 10]  region goal = box [3, 4]  init [0]  spec F[0, 1] goal").unwrap();
-/// let (answer, _, _) = chainsynth::synth::check(&p, &Default::default());
-/// assert_eq!(answer.verdict(), chainsynth::certificate::Verdict::Unrealizable);
+/// let checked = chainsynth::synth::check(&p, &Default::default());
+/// assert_eq!(checked.verdict.verdict(), chainsynth::certificate::Verdict::Unrealizable);
 /// ```
-pub fn check(
-    problem: &Problem,
-    options: &DecideOptions,
-) -> (Realizability, DecisionStats, Option<Run>) {
+pub fn check(problem: &Problem, options: &DecideOptions) -> Checked {
     if problem.timed.is_empty() {
         let (verdict, stats) = decide(problem, options);
-        return (verdict, stats, None);
+        return Checked {
+            reason: reason(&verdict, problem),
+            verdict,
+            stats,
+            run: None,
+        };
     }
     let options = SynthOptions {
         decide: options.clone(),
         ..SynthOptions::default()
     };
     let run = synthesize(problem, &options);
-    (run.verdict.clone(), run.stats.clone(), Some(run))
+    Checked {
+        verdict: run.verdict.clone(),
+        reason: run.reason.clone(),
+        stats: run.stats.clone(),
+        run: Some(run),
+    }
 }
 
 /// When the run's first row is taken.
