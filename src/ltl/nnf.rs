@@ -226,12 +226,14 @@ fn merge_temporal(f: Formula) -> Formula {
             Formula::or(v)
         }
     };
+    // Operands of F (in |) or G (in &); of G F (in |) or F G (in &); and of
+    // binary operators that share one operand, whose other operands are
+    // joined: U in | and R in & share the left, R in | and U in & the right.
     let mut rest: Vec<Formula> = Vec::new();
-    let mut unary: Vec<Formula> = Vec::new(); // F in |, G in &
-    let mut nested: Vec<Formula> = Vec::new(); // G F in |, F G in &
-                                               // Binary operators sharing one operand; the other operands are joined.
-    let mut same_left: Vec<(Formula, Vec<Formula>)> = Vec::new(); // U in |, R in &
-    let mut same_right: Vec<(Formula, Vec<Formula>)> = Vec::new(); // R in |, U in &
+    let mut unary: Vec<Formula> = Vec::new();
+    let mut nested: Vec<Formula> = Vec::new();
+    let mut same_left: Vec<(Formula, Vec<Formula>)> = Vec::new();
+    let mut same_right: Vec<(Formula, Vec<Formula>)> = Vec::new();
     let push = |groups: &mut Vec<(Formula, Vec<Formula>)>, key: Formula, item: Formula| match groups
         .iter_mut()
         .find(|(k, _)| *k == key)
@@ -258,47 +260,33 @@ fn merge_temporal(f: Formula) -> Formula {
             (p, _) => rest.push(p),
         }
     }
-    let one = |mut v: Vec<Formula>| (v.len() == 1).then(|| v.pop().expect("one"));
+    // The operands of one group as one formula. Each was simplified, and a
+    // junction of formulas that are not pure eventualities (or universals)
+    // is not one either, so the operator around it needs no new pass.
+    let merged = |mut v: Vec<Formula>| match v.len() {
+        1 => v.pop().expect("one operand"),
+        _ => simplify(&join(v)),
+    };
+    let boxed = |f: Formula| Box::new(f);
     if !unary.is_empty() {
-        let merged = match one(unary.clone()) {
-            Some(x) if is_and => Globally(Box::new(x)),
-            Some(x) => Finally(Box::new(x)),
-            None if is_and => simplify(&Globally(Box::new(join(unary)))),
-            None => simplify(&Finally(Box::new(join(unary)))),
-        };
-        rest.push(merged);
+        let x = boxed(merged(unary));
+        rest.push(if is_and { Globally(x) } else { Finally(x) });
     }
     if !nested.is_empty() {
-        let inner = match one(nested.clone()) {
-            Some(x) => x,
-            None => simplify(&join(nested)),
-        };
+        let x = boxed(merged(nested));
         rest.push(if is_and {
-            Finally(Box::new(Globally(Box::new(inner))))
+            Finally(boxed(Globally(x)))
         } else {
-            Globally(Box::new(Finally(Box::new(inner))))
+            Globally(boxed(Finally(x)))
         });
     }
-    let binary = |left: Formula, right: Formula, until: bool| -> Formula {
-        if until {
-            Until(Box::new(left), Box::new(right))
-        } else {
-            Release(Box::new(left), Box::new(right))
-        }
-    };
     for (a, rights) in same_left {
-        let right = match one(rights.clone()) {
-            Some(x) => x,
-            None => simplify(&join(rights)),
-        };
-        rest.push(binary(a, right, !is_and));
+        let (a, b) = (boxed(a), boxed(merged(rights)));
+        rest.push(if is_and { Release(a, b) } else { Until(a, b) });
     }
     for (c, lefts) in same_right {
-        let left = match one(lefts.clone()) {
-            Some(x) => x,
-            None => simplify(&join(lefts)),
-        };
-        rest.push(binary(left, c, is_and));
+        let (a, c) = (boxed(merged(lefts)), boxed(c));
+        rest.push(if is_and { Until(a, c) } else { Release(a, c) });
     }
     junction(rest.into_iter(), is_and)
 }
