@@ -2,7 +2,7 @@
 
 use std::collections::HashMap;
 
-use super::translate::{renumber, useful_states};
+use super::translate::trim;
 use super::{drop_subsumed, Automaton, Edge, Marks};
 use crate::scc::tarjan;
 
@@ -85,23 +85,14 @@ pub fn degeneralize(a: &Automaton) -> Automaton {
         .iter()
         .map(|&(q, level)| level == k && can_accept[components.of[q]])
         .collect();
-    let mut b = Automaton {
+    let b = Automaton {
         propositions: a.propositions.clone(),
         initial: 0,
         edges,
         acceptance_sets: 0,
         accepting_states: Some(accepting),
     };
-    let useful = useful_states(&b);
-    if !useful[0] {
-        b.edges = vec![Vec::new()];
-        b.accepting_states = Some(vec![false]);
-        return b;
-    }
-    for out in b.edges.iter_mut() {
-        out.retain(|e| useful[e.target]);
-    }
-    super::simulation::reduce(renumber(b))
+    super::simulation::reduce(trim(b))
 }
 
 #[cfg(test)]

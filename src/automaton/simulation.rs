@@ -14,7 +14,7 @@
 //! with application to language inclusion testing", LMCS 2019 (pruning
 //! edges to little brothers under direct simulation).
 
-use super::translate::{renumber, useful_states};
+use super::translate::trim;
 use super::{drop_subsumed, Automaton, Cube, Edge};
 use crate::scc::tarjan;
 
@@ -34,7 +34,12 @@ const MAX_EXACT_PROPOSITIONS: usize = 8;
 /// The letters an edge reads, as a bit set over valuations of the used
 /// propositions (exact mode), or its cube (coarse mode).
 enum Letters {
-    Exact(Vec<Vec<u64>>),
+    Exact {
+        /// One set per edge, in the order of `edges` flattened.
+        sets: Vec<Vec<u64>>,
+        /// Index in `sets` of each state's first edge.
+        offsets: Vec<usize>,
+    },
     Coarse,
 }
 
@@ -71,7 +76,27 @@ impl Letters {
                 set
             })
             .collect();
-        Letters::Exact(sets)
+        Letters::Exact {
+            sets,
+            offsets: edge_offsets(b),
+        }
+    }
+
+    /// The letters of edge `i` of state `q` (exact mode).
+    fn set<'a>(sets: &'a [Vec<u64>], offsets: &[usize], q: usize, i: usize) -> &'a [u64] {
+        &sets[offsets[q] + i]
+    }
+
+    /// Whether edge `i` of state `q` reads no letter that its edge `j` does
+    /// not.
+    fn within(&self, q: usize, i: usize, j: usize, a: &Cube, b: &Cube) -> bool {
+        match self {
+            Letters::Coarse => a.implies(b),
+            Letters::Exact { sets, offsets } => Letters::set(sets, offsets, q, i)
+                .iter()
+                .zip(Letters::set(sets, offsets, q, j))
+                .all(|(x, y)| x & !y == 0),
+        }
     }
 }
 
@@ -90,7 +115,6 @@ fn edge_offsets(b: &Automaton) -> Vec<usize> {
 /// The largest direct simulation: `sim[q][r]` when `r` simulates `q`.
 fn direct_simulation(b: &Automaton, accepting: &[bool], letters: &Letters) -> Vec<Vec<bool>> {
     let n = b.state_count();
-    let offsets = edge_offsets(b);
     let mut sim: Vec<Vec<bool>> = (0..n)
         .map(|q| (0..n).map(|r| !accepting[q] || accepting[r]).collect())
         .collect();
@@ -99,13 +123,13 @@ fn direct_simulation(b: &Automaton, accepting: &[bool], letters: &Letters) -> Ve
             Letters::Coarse => b.edges[r]
                 .iter()
                 .any(|f| sim[e.target][f.target] && e.guard.implies(&f.guard)),
-            Letters::Exact(sets) => {
+            Letters::Exact { sets, offsets } => {
                 // At most 2^8 letters: four words.
-                let need = &sets[offsets[q] + i];
+                let need = Letters::set(sets, offsets, q, i);
                 let mut covered = [0u64; 4];
                 for (j, f) in b.edges[r].iter().enumerate() {
                     if sim[e.target][f.target] {
-                        for (c, s) in covered.iter_mut().zip(&sets[offsets[r] + j]) {
+                        for (c, s) in covered.iter_mut().zip(Letters::set(sets, offsets, r, j)) {
                             *c |= s;
                         }
                     }
@@ -147,25 +171,6 @@ fn direct_simulation(b: &Automaton, accepting: &[bool], letters: &Letters) -> Ve
     sim
 }
 
-/// Whether `a` reads no letter that `b` does not.
-fn reads_within(
-    letters: &Letters,
-    offsets: &[usize],
-    q: usize,
-    i: usize,
-    j: usize,
-    a: &Cube,
-    b: &Cube,
-) -> bool {
-    match letters {
-        Letters::Coarse => a.implies(b),
-        Letters::Exact(sets) => sets[offsets[q] + i]
-            .iter()
-            .zip(&sets[offsets[q] + j])
-            .all(|(x, y)| x & !y == 0),
-    }
-}
-
 /// One round: the quotient by mutual simulation with little brothers
 /// pruned, then the useless states removed.
 fn reduce_once(b: &Automaton) -> Automaton {
@@ -194,7 +199,6 @@ fn reduce_once(b: &Automaton) -> Automaton {
                 .expect("q simulates itself")
         })
         .collect();
-    let offsets = edge_offsets(b);
     let mut edges: Vec<Vec<Edge>> = vec![Vec::new(); n];
     for q in 0..n {
         // Edges to little brothers: another edge of q reads at least the same
@@ -205,7 +209,7 @@ fn reduce_once(b: &Automaton) -> Automaton {
                 j != i
                     && class[f.target] != class[e.target]
                     && sim[e.target][f.target]
-                    && reads_within(&letters, &offsets, q, i, j, &e.guard, &f.guard)
+                    && letters.within(q, i, j, &e.guard, &f.guard)
             });
             if !little {
                 edges[class[q]].push(Edge {
@@ -221,27 +225,14 @@ fn reduce_once(b: &Automaton) -> Automaton {
         out.dedup();
         drop_subsumed(out);
     }
-    let mut reduced = Automaton {
+    let reduced = Automaton {
         propositions: b.propositions.clone(),
         initial: class[b.initial],
         edges,
         acceptance_sets: 0,
         accepting_states: Some((0..n).map(|q| accepting[class[q]]).collect()),
     };
-    let useful = useful_states(&reduced);
-    if !useful[reduced.initial] {
-        return Automaton {
-            propositions: b.propositions.clone(),
-            initial: 0,
-            edges: vec![Vec::new()],
-            acceptance_sets: 0,
-            accepting_states: Some(vec![false]),
-        };
-    }
-    for out in reduced.edges.iter_mut() {
-        out.retain(|e| useful[e.target]);
-    }
-    renumber(reduced)
+    trim(reduced)
 }
 
 /// Reduces a state-based Büchi automaton by direct simulation until a round

@@ -790,6 +790,23 @@ fn empty_automaton(propositions: Vec<String>) -> Automaton {
     }
 }
 
+/// Removes the states that reach no accepting cycle and renumbers the
+/// rest; an automaton whose initial state is such a state becomes the
+/// empty one (one state, no edge).
+pub(crate) fn trim(mut a: Automaton) -> Automaton {
+    let useful = useful_states(&a);
+    if !useful[a.initial] {
+        a.initial = 0;
+        a.edges = vec![Vec::new()];
+        a.accepting_states = a.accepting_states.map(|_| vec![false]);
+        return a;
+    }
+    for out in a.edges.iter_mut() {
+        out.retain(|e| useful[e.target]);
+    }
+    renumber(a)
+}
+
 /// States from which some accepting cycle is reachable.
 pub(crate) fn useful_states(a: &Automaton) -> Vec<bool> {
     let n = a.state_count();
