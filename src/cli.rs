@@ -605,13 +605,9 @@ fn translate(
 
 fn synth(args: &SynthArgs) -> Result<i32, Failure> {
     let p = load_with_formula(&args.problem)?;
-    if let Some((i, j)) = args.axes {
-        if i == j || i == 0 || j == 0 || i > p.dims || j > p.dims {
-            return Err(Failure::BadInput(format!(
-                "error: {}",
-                crate::report::PictureError::Axes(i, j, p.dims)
-            )));
-        }
+    if let Some(axes) = args.axes {
+        crate::report::check_axes(axes, p.dims)
+            .map_err(|e| Failure::BadInput(format!("error: {e}")))?;
     }
     let model = match args.model {
         ModelArg::Euler => crate::control::Model::Euler,

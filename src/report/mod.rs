@@ -5,7 +5,7 @@ mod campaign;
 mod svg;
 
 pub use campaign::campaign_plots;
-pub use svg::{picture, picture_on, PictureError};
+pub use svg::{check_axes, picture, picture_on, PictureError};
 
 use plotters::coord::CoordTranslate;
 use plotters::prelude::*;

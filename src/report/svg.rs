@@ -69,10 +69,10 @@ pub fn picture_on(
     axes: Option<(usize, usize)>,
 ) -> Result<String, PictureError> {
     let d = problem.dims;
+    if let Some(axes) = axes {
+        check_axes(axes, d)?;
+    }
     let projections: Vec<(usize, usize)> = match axes {
-        Some((i, j)) if i == j || i == 0 || j == 0 || i > d || j > d => {
-            return Err(PictureError::Axes(i, j, d))
-        }
         Some((i, j)) => vec![(i - 1, j - 1)],
         None if d == 1 => vec![],
         None if d == 3 => vec![(0, 1), (0, 2), (1, 2)],
@@ -196,6 +196,17 @@ fn notes(area: &DrawingArea<SVGBackend, Shift>, run: &Run) -> Result<(), Picture
             style.clone(),
         ))
         .map_err(drawing)?;
+    }
+    Ok(())
+}
+
+/// Checks a projection given as two axes counted from 1.
+///
+/// # Errors
+/// An axis outside `1..=dims`, or the same axis twice.
+pub fn check_axes((i, j): (usize, usize), dims: usize) -> Result<(), PictureError> {
+    if i == j || i == 0 || j == 0 || i > dims || j > dims {
+        return Err(PictureError::Axes(i, j, dims));
     }
     Ok(())
 }

@@ -66,7 +66,7 @@ fn needs(t: &Timed) -> (f64, Formula) {
 fn refute(problem: &Problem, t: &Timed, options: &SynthOptions) -> Option<Refutation> {
     let (by, task) = needs(t);
     let reach = reach_box(problem, by)?;
-    if (0..problem.dims).any(|j| reach.lo[j] > reach.hi[j]) {
+    if reach.is_empty() {
         return None;
     }
     let cut = Problem {
