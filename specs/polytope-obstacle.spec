@@ -1,6 +1,6 @@
-# A slanted obstacle: outside the exactness contract, so chainsynth answers
-# only what it can prove.
-# expect: UNKNOWN
+# A slanted obstacle: the world of polygons is decided exactly on its slab
+# decomposition, in rational arithmetic.
+# expect: REALIZABLE
 system { dims 2  order 2  input box [-1, 1]^2  period 0.05 }
 workspace box [-10, 10]^2
 region goal_0 = box [5, 7]^2

@@ -25,6 +25,52 @@ pub struct Witness {
     /// visited: each lies inside the region it visits.
     #[serde(default)]
     pub visits: Vec<usize>,
+    /// The lasso of a world of polygons (kind `plane`), whose cells are not
+    /// boxes; `prefix` and `cycle` are empty then.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plane: Option<Box<PlaneLasso>>,
+}
+
+impl Witness {
+    /// Cells in the lasso (prefix and cycle).
+    pub fn cell_count(&self) -> usize {
+        self.prefix.len()
+            + self.cycle.len()
+            + self
+                .plane
+                .as_ref()
+                .map_or(0, |p| p.prefix.len() + p.cycle.len())
+    }
+}
+
+/// A lasso of free convex cells in the plane, with exact vertices.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlaneLasso {
+    /// Cells from the start's cell on.
+    pub prefix: Vec<ExactCell>,
+    /// Cells repeated forever.
+    pub cycle: Vec<ExactCell>,
+}
+
+/// The relative interior of the convex hull of `vertices`: a point, an
+/// open segment or an open convex polygon (vertices counter-clockwise).
+/// Coordinates are exact rationals written `p/q` (or `p`) in decimal.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ExactCell {
+    /// The vertices.
+    pub vertices: Vec<[String; 2]>,
+}
+
+impl ExactCell {
+    /// The cell with these exact vertices.
+    pub fn new(vertices: &[crate::abstraction::plane::Point]) -> ExactCell {
+        ExactCell {
+            vertices: vertices
+                .iter()
+                .map(|[x, y]| [x.to_string(), y.to_string()])
+                .collect(),
+        }
+    }
 }
 
 /// How to read the word of a witness.
@@ -37,6 +83,9 @@ pub enum WitnessKind {
     /// contain it, a lower bound of what the path sees there; such formulas
     /// are monotone and insensitive to inserted letters.
     Visits,
+    /// Cells of a world of polygons in the plane (`Witness::plane`), each
+    /// inside or outside every region: the word is the cells' labels.
+    Plane,
 }
 
 /// Why no run exists, with what proves it.

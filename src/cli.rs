@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 use clap::{Parser, Subcommand};
 
 use crate::automaton::{degeneralize, write_dot, write_hoa};
+use crate::plan::SegmentCertificate;
 use crate::product::{DecideOptions, Verdict};
 use crate::spec::{self, Problem};
 use crate::syntax::SpecErrors;
@@ -245,6 +246,29 @@ struct ConfArgs {
     /// Half-width of U per axis (the last repeats).
     #[arg(long = "U", num_args = 1.., value_name = "H")]
     u: Option<Vec<f64>>,
+    /// Shapes of goals and obstacles (chainsynth's extension; other than boxes only in 2-D).
+    #[arg(long, value_enum)]
+    shapes: Option<ShapesArg>,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ShapesArg {
+    /// Axis-aligned boxes, as the benchmark draws them.
+    Boxes,
+    /// The benchmark's boxes turned about their centres.
+    RotatedBoxes,
+    /// Random convex polygons of 3 to 6 vertices.
+    Polygons,
+}
+
+impl From<ShapesArg> for crate::trials::Shapes {
+    fn from(s: ShapesArg) -> Self {
+        match s {
+            ShapesArg::Boxes => crate::trials::Shapes::Boxes,
+            ShapesArg::RotatedBoxes => crate::trials::Shapes::RotatedBoxes,
+            ShapesArg::Polygons => crate::trials::Shapes::Polygons,
+        }
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -767,6 +791,9 @@ fn trial_conf(args: &ConfArgs) -> Result<crate::trials::TrialConf, Failure> {
     if let Some(v) = &args.u {
         conf.u = v.clone();
     }
+    if let Some(shapes) = args.shapes {
+        conf.shapes = shapes.into();
+    }
     conf.validate()
         .map_err(|e| Failure::BadInput(format!("error: {e}")))?;
     Ok(conf)
@@ -867,6 +894,12 @@ fn summary(run: &crate::synth::Run) -> String {
             p.certificates.len(),
             if p.optimized {
                 ", placed by the SOCP"
+            } else if p
+                .certificates
+                .iter()
+                .any(|c| matches!(c, SegmentCertificate::ExactInPlane))
+            {
+                ", at cell centres, checked in exact arithmetic"
             } else {
                 ", at cell centres (the SOCP did not solve)"
             }

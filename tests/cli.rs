@@ -29,6 +29,8 @@ fn check_prints_the_answer_first_and_exits_by_convention() {
         "UNREALIZABLE\ngoal_0 is covered by left and right\n"
     );
     let o = chainsynth(&["check", "specs/polytope-obstacle.spec"]);
+    assert_eq!(o.status.code(), Some(10));
+    let o = chainsynth(&["check", "specs/polytope-3d.spec"]);
     assert_eq!(o.status.code(), Some(30));
     assert!(stdout(&o).starts_with("UNKNOWN\n"));
 }

@@ -28,6 +28,7 @@
 //! ```
 
 mod cell;
+pub mod plane;
 
 pub use cell::{uncovered_piece, uncovered_point, Cell};
 

@@ -23,6 +23,10 @@ pub enum SegmentCertificate {
     },
     /// A slab test shows the segment misses every obstacle box.
     MissesObstacles,
+    /// Read as exact rationals, the segment stays in Y, misses every closed
+    /// obstacle polygon and sees the regions in the order of the plane
+    /// lasso's cells it joins (see `plan::plane`).
+    ExactInPlane,
 }
 
 /// Whether the cell contains the point.

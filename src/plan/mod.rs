@@ -12,6 +12,7 @@
 //! obstacle, keeping every visit point.
 
 mod certify;
+pub mod plane;
 mod socp;
 
 pub use certify::{segment_misses_box, triangle_misses_box, SegmentCertificate};

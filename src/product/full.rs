@@ -4,9 +4,11 @@
 use std::collections::HashMap;
 
 use super::{DecideOptions, DecisionStats, Realizability, Refutation, Witness, WitnessKind};
+use crate::abstraction::plane::{decompose_plane, PlaneComplex, PlaneError, PlaneWorld};
 use crate::abstraction::{decompose, AbstractionError, CellComplex, DecomposeOptions, Mode};
 use crate::automaton::{translate_limited, Automaton, Marks, TranslateLimits};
-use crate::geometry::BoxRegion;
+use crate::certificate::{ExactCell, PlaneLasso};
+use crate::geometry::{BoxRegion, Polytope};
 use crate::scc::{tarjan, Graph};
 use crate::spec::Problem;
 
@@ -14,6 +16,178 @@ use crate::spec::Problem;
 struct Product {
     states: Vec<(usize, usize)>,
     edges: Vec<Vec<(usize, Marks)>>,
+}
+
+/// What the product reads of a decomposition.
+pub(super) trait Complex {
+    /// Indices of the regions holding cell `c`.
+    fn label(&self, c: usize) -> &[usize];
+    /// The free cells adjacent to `c`.
+    fn neighbours(&self, c: usize) -> Vec<usize>;
+    /// The cost of entering `c`: more the lower its dimension (a trajectory
+    /// that must stay on a face is fragile under rounding).
+    fn cost(&self, c: usize) -> u64;
+    /// Whether `c` has less than full dimension.
+    fn is_face(&self, c: usize) -> bool;
+    /// A neighbour of higher dimension with `c`'s label whose closure holds
+    /// `c`, the highest such.
+    fn deeper_twin(&self, c: usize) -> Option<usize>;
+}
+
+/// The box decomposition of Y.
+struct Boxes<'a> {
+    complex: &'a CellComplex,
+    workspace: &'a BoxRegion,
+}
+
+impl Complex for Boxes<'_> {
+    fn label(&self, c: usize) -> &[usize] {
+        &self.complex.cells[c].label
+    }
+
+    fn neighbours(&self, c: usize) -> Vec<usize> {
+        self.complex.neighbours(c)
+    }
+
+    fn cost(&self, c: usize) -> u64 {
+        // Faces on the boundary of Y cost more again: moving along such a
+        // face is what rounding cannot follow.
+        let cell = &self.complex.cells[c].cell;
+        let y = self.workspace;
+        let d = cell.dims();
+        let on_boundary =
+            (0..d).any(|j| !cell.is_open(j) && (cell.lo[j] == y.lo[j] || cell.lo[j] == y.hi[j]));
+        1 + 1000 * (d - cell.dimension()) as u64 + if on_boundary { 10_000 } else { 0 }
+    }
+
+    fn is_face(&self, c: usize) -> bool {
+        let cell = &self.complex.cells[c].cell;
+        cell.dimension() < cell.dims()
+    }
+
+    fn deeper_twin(&self, c: usize) -> Option<usize> {
+        let cells = &self.complex.cells;
+        let info = &cells[c];
+        let closure = info.cell.closure();
+        let d = info.cell.dims();
+        self.complex
+            .neighbours(c)
+            .into_iter()
+            .filter(|&n| {
+                let cell = &cells[n];
+                cell.cell.dimension() > info.cell.dimension()
+                    && cell.label == info.label
+                    && (0..d).all(|j| {
+                        cell.cell.lo[j] <= closure.lo[j] && closure.hi[j] <= cell.cell.hi[j]
+                    })
+            })
+            .max_by_key(|&n| cells[n].cell.dimension())
+    }
+}
+
+impl Complex for PlaneComplex {
+    fn label(&self, c: usize) -> &[usize] {
+        &self.cells[c].label
+    }
+
+    fn neighbours(&self, c: usize) -> Vec<usize> {
+        self.neighbours[c].clone()
+    }
+
+    fn cost(&self, c: usize) -> u64 {
+        // A point where boundaries cross is passed exactly only by a sample
+        // landing on it: far dearer than an edge.
+        [100_001, 1001, 1][self.cells[c].dimension]
+    }
+
+    fn is_face(&self, c: usize) -> bool {
+        self.cells[c].dimension < 2
+    }
+
+    fn deeper_twin(&self, c: usize) -> Option<usize> {
+        // Every neighbour of higher dimension holds `c` in its closure.
+        let cell = &self.cells[c];
+        self.neighbours[c]
+            .iter()
+            .copied()
+            .filter(|&n| {
+                self.cells[n].dimension > cell.dimension && self.cells[n].label == cell.label
+            })
+            .max_by_key(|&n| self.cells[n].dimension)
+    }
+}
+
+/// What the search over the product found.
+enum Search {
+    /// An accepting lasso, as cell ids (stuttering removed, faces deepened).
+    Lasso {
+        prefix: Vec<usize>,
+        cycle: Vec<usize>,
+    },
+    /// No accepting cycle among this many product states on this many cells.
+    NoCycle { states: usize, cells: usize },
+}
+
+/// The automaton of the formula, or the reason it could not be built.
+fn automaton_of(problem: &Problem, options: &DecideOptions) -> Result<Automaton, String> {
+    let limits = TranslateLimits {
+        deadline: options.deadline,
+        max_states: Some(options.max_cells),
+    };
+    translate_limited(&problem.formula, &limits).map_err(|e| e.to_string())
+}
+
+/// The product of `automaton` with `complex` from cell `start`, and its accepting lasso.
+fn search<C: Complex>(
+    automaton: &Automaton,
+    complex: &C,
+    region_of: &[Option<usize>],
+    start: usize,
+    options: &DecideOptions,
+    stats: &mut DecisionStats,
+) -> Result<Search, AbstractionError> {
+    let product = explore(automaton, complex, region_of, start, options)?;
+    stats.product_states = product.states.len();
+    let cost: Vec<u64> = product
+        .states
+        .iter()
+        .map(|&(c, _)| complex.cost(c))
+        .collect();
+    Ok(
+        match accepting_lasso(&product, automaton.acceptance_sets, &cost) {
+            Some((prefix, cycle)) => {
+                let cells = |nodes: Vec<usize>| {
+                    let mut ids: Vec<usize> =
+                        nodes.into_iter().map(|n| product.states[n].0).collect();
+                    ids.dedup();
+                    deepen(complex, &ids)
+                };
+                let (prefix, mut cycle) = (cells(prefix), cells(cycle));
+                if cycle.len() > 1 && cycle.first() == cycle.last() {
+                    cycle.pop();
+                }
+                Search::Lasso { prefix, cycle }
+            }
+            None => {
+                let mut cells: Vec<usize> = product.states.iter().map(|s| s.0).collect();
+                cells.sort_unstable();
+                cells.dedup();
+                Search::NoCycle {
+                    states: product.states.len(),
+                    cells: cells.len(),
+                }
+            }
+        },
+    )
+}
+
+/// Automaton proposition -> labelling region (obstacles are never visited).
+fn regions_of<T>(automaton: &Automaton, regions: &[(String, T)]) -> Vec<Option<usize>> {
+    automaton
+        .propositions
+        .iter()
+        .map(|p| regions.iter().position(|(n, _)| n == p))
+        .collect()
 }
 
 pub(super) fn decide(
@@ -24,17 +198,9 @@ pub(super) fn decide(
     options: &DecideOptions,
     stats: &mut DecisionStats,
 ) -> Result<Realizability, AbstractionError> {
-    let limits = TranslateLimits {
-        deadline: options.deadline,
-        max_states: Some(options.max_cells),
-    };
-    let automaton = match translate_limited(&problem.formula, &limits) {
+    let automaton = match automaton_of(problem, options) {
         Ok(a) => a,
-        Err(e) => {
-            return Ok(Realizability::Unknown(super::UnknownReason::Limit(
-                e.to_string(),
-            )))
-        }
+        Err(why) => return Ok(Realizability::Unknown(super::UnknownReason::Limit(why))),
     };
     stats.automaton_states = automaton.state_count();
     let region_boxes: Vec<BoxRegion> = regions.iter().map(|(_, b)| b.clone()).collect();
@@ -50,65 +216,109 @@ pub(super) fn decide(
         },
     )?;
     stats.cells = complex.len();
-    // Automaton proposition -> labelling region (obstacles are never visited).
-    let region_of: Vec<Option<usize>> = automaton
-        .propositions
-        .iter()
-        .map(|p| regions.iter().position(|(n, _)| n == p))
-        .collect();
     let start = complex.locate(problem.start())[0];
-    let product = explore(&automaton, &complex, &region_of, start, options)?;
-    stats.product_states = product.states.len();
-    let d = workspace.dims();
-    // Faces cost more than open cells, and faces on the boundary of Y more
-    // again: moving along such a face is what rounding cannot follow.
-    let on_boundary = |c: &crate::abstraction::Cell| {
-        (0..d).any(|j| !c.is_open(j) && (c.lo[j] == workspace.lo[j] || c.lo[j] == workspace.hi[j]))
+    let region_of = regions_of(&automaton, regions);
+    let boxes = Boxes {
+        complex: &complex,
+        workspace,
     };
-    let cost: Vec<u64> = product
-        .states
-        .iter()
-        .map(|&(c, _)| {
-            let cell = &complex.cells[c].cell;
-            1 + 1000 * (d - cell.dimension()) as u64 + if on_boundary(cell) { 10_000 } else { 0 }
-        })
-        .collect();
-    match accepting_lasso(&product, automaton.acceptance_sets, &cost) {
-        Some((prefix, cycle)) => {
-            let cells = |nodes: Vec<usize>| {
-                let mut ids: Vec<usize> = nodes.into_iter().map(|n| product.states[n].0).collect();
-                ids.dedup();
-                deepen(&complex, &ids)
-                    .into_iter()
-                    .map(|c| complex.cells[c].cell.clone())
-                    .collect::<Vec<_>>()
-            };
-            let (prefix, mut cycle) = (cells(prefix), cells(cycle));
-            if cycle.len() > 1 && cycle.first() == cycle.last() {
-                cycle.pop();
+    Ok(
+        match search(&automaton, &boxes, &region_of, start, options, stats)? {
+            Search::Lasso { prefix, cycle } => {
+                let cells = |ids: Vec<usize>| {
+                    ids.into_iter()
+                        .map(|c| complex.cells[c].cell.clone())
+                        .collect()
+                };
+                Realizability::Realizable(Witness {
+                    visits: Vec::new(),
+                    kind: WitnessKind::Cells,
+                    prefix: cells(prefix),
+                    cycle: cells(cycle),
+                    plane: None,
+                })
             }
-            Ok(Realizability::Realizable(Witness {
-                visits: Vec::new(),
-                kind: WitnessKind::Cells,
-                prefix,
-                cycle,
-            }))
-        }
-        None => {
-            let mut cells: Vec<usize> = product.states.iter().map(|s| s.0).collect();
-            cells.sort_unstable();
-            cells.dedup();
-            Ok(Realizability::Unrealizable(Refutation::NoAcceptingCycle {
-                states: product.states.len(),
-                cells: cells.len(),
-            }))
-        }
-    }
+            Search::NoCycle { states, cells } => {
+                Realizability::Unrealizable(Refutation::NoAcceptingCycle { states, cells })
+            }
+        },
+    )
 }
 
-fn explore(
+/// Decides a world of convex polygons in the plane on its exact slab
+/// decomposition (see `abstraction::plane`).
+pub(super) fn decide_plane(
+    problem: &Problem,
+    workspace: &Polytope,
+    regions: &[(String, Polytope)],
+    obstacles: &[Polytope],
+    options: &DecideOptions,
+    stats: &mut DecisionStats,
+) -> Result<Realizability, PlaneError> {
+    let automaton = match automaton_of(problem, options) {
+        Ok(a) => a,
+        Err(why) => return Ok(Realizability::Unknown(super::UnknownReason::Limit(why))),
+    };
+    stats.automaton_states = automaton.state_count();
+    let region_refs: Vec<&Polytope> = regions.iter().map(|(_, p)| p).collect();
+    let obstacle_refs: Vec<&Polytope> = obstacles.iter().collect();
+    let world = PlaneWorld {
+        workspace,
+        regions: &region_refs,
+        obstacles: &obstacle_refs,
+    };
+    let complex = decompose_plane(&world, options.max_cells, options.deadline)?;
+    stats.cells = complex.len();
+    let start = problem.start();
+    let start = match complex.locate(&[start[0], start[1]]) {
+        Some(c) if complex.cells[c].free => c,
+        Some(_) => {
+            let obstacle = problem
+                .obstacles
+                .iter()
+                .find(|o| o.shape.contains(start))
+                .or(problem.obstacles.first())
+                .map_or(String::new(), |o| o.name.clone());
+            return Ok(Realizability::Unrealizable(Refutation::StartInObstacle {
+                obstacle,
+            }));
+        }
+        None => {
+            return Ok(Realizability::Unrealizable(
+                Refutation::StartOutsideWorkspace,
+            ))
+        }
+    };
+    let region_of = regions_of(&automaton, regions);
+    Ok(
+        match search(&automaton, &complex, &region_of, start, options, stats)? {
+            Search::Lasso { prefix, cycle } => {
+                let cells = |ids: Vec<usize>| {
+                    ids.into_iter()
+                        .map(|c| ExactCell::new(&complex.cells[c].vertices))
+                        .collect()
+                };
+                Realizability::Realizable(Witness {
+                    visits: Vec::new(),
+                    kind: WitnessKind::Plane,
+                    prefix: Vec::new(),
+                    cycle: Vec::new(),
+                    plane: Some(Box::new(PlaneLasso {
+                        prefix: cells(prefix),
+                        cycle: cells(cycle),
+                    })),
+                })
+            }
+            Search::NoCycle { states, cells } => {
+                Realizability::Unrealizable(Refutation::NoAcceptingCycle { states, cells })
+            }
+        },
+    )
+}
+
+fn explore<C: Complex>(
     automaton: &Automaton,
-    complex: &CellComplex,
+    complex: &C,
     region_of: &[Option<usize>],
     start: usize,
     options: &DecideOptions,
@@ -128,7 +338,7 @@ fn explore(
             }
         }
         let (cell, q) = product.states[k];
-        let label = &complex.cells[cell].label;
+        let label = complex.label(cell);
         let holds = |p: u32| region_of[p as usize].is_some_and(|r| label.contains(&r));
         let moves = neighbours.entry(cell).or_insert_with(|| {
             let mut m = vec![cell];
@@ -266,35 +476,19 @@ fn cheapest_path(
 /// with the same label and back. The word changes only by stuttering, so the
 /// lasso still satisfies the formula, and the visit no longer hinges on a
 /// sample landing exactly on a face.
-fn deepen(complex: &CellComplex, ids: &[usize]) -> Vec<usize> {
+fn deepen<C: Complex>(complex: &C, ids: &[usize]) -> Vec<usize> {
     let mut out = Vec::with_capacity(ids.len());
     for (k, &c) in ids.iter().enumerate() {
         out.push(c);
-        let info = &complex.cells[c];
-        let d = info.cell.dims();
-        if info.cell.dimension() == d {
+        if !complex.is_face(c) {
             continue;
         }
-        let label = &info.label;
-        let differs =
-            |other: Option<&usize>| other.is_none_or(|&o| complex.cells[o].label != *label);
+        let label = complex.label(c);
+        let differs = |other: Option<&usize>| other.is_none_or(|&o| complex.label(o) != label);
         if !(differs(k.checked_sub(1).and_then(|p| ids.get(p))) || differs(ids.get(k + 1))) {
             continue;
         }
-        let closure = info.cell.closure();
-        let deeper = complex
-            .neighbours(c)
-            .into_iter()
-            .filter(|&n| {
-                let cell = &complex.cells[n];
-                cell.cell.dimension() > info.cell.dimension()
-                    && cell.label == *label
-                    && (0..d).all(|j| {
-                        cell.cell.lo[j] <= closure.lo[j] && closure.hi[j] <= cell.cell.hi[j]
-                    })
-            })
-            .max_by_key(|&n| complex.cells[n].cell.dimension());
-        if let Some(n) = deeper {
+        if let Some(n) = complex.deeper_twin(c) {
             out.push(n);
             out.push(c);
         }

@@ -110,6 +110,9 @@ pub enum Method {
     Reach,
     /// Any formula: the product of the automaton with the full cell complex.
     Full,
+    /// Any formula in a world of polygons in the plane: the product with the
+    /// exact slab decomposition.
+    Plane,
 }
 
 /// Sizes seen while deciding.
@@ -271,10 +274,16 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
     if let Some(refutation) = start_refutation(problem) {
         return (Realizability::Unrealizable(refutation), stats);
     }
+    let atoms = problem.formula.atoms();
+    if problem.dims == 2 && !is_box_world(problem, &atoms) {
+        stats.method = Method::Plane;
+        let verdict = decide_polygons(problem, &atoms, options, &mut stats);
+        return (runnable(problem, verdict), stats);
+    }
     let Some(workspace) = problem.workspace.as_box() else {
         return (
             Realizability::Unknown(UnknownReason::Unsupported(
-                "the workspace is not a box; only box worlds are decided exactly".into(),
+                "the workspace is not a box; only box worlds (and polygon worlds in the plane) are decided exactly".into(),
             )),
             stats,
         );
@@ -288,12 +297,11 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
     let Some(obstacles) = named(&problem.obstacles) else {
         return (
             Realizability::Unknown(UnknownReason::Unsupported(
-                "an obstacle is not a box; only box worlds are decided exactly".into(),
+                "an obstacle is not a box; only box worlds (and polygon worlds in the plane) are decided exactly".into(),
             )),
             stats,
         );
     };
-    let atoms = problem.formula.atoms();
     let full_dimensional = (0..workspace.dims()).all(|j| workspace.lo[j] < workspace.hi[j]);
     let task = reach_task(problem).filter(|_| full_dimensional);
     // Only a start at rest with 0 inside U lets a realizable answer stand,
@@ -311,7 +319,7 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
     let Some(regions) = regions else {
         return (
             Realizability::Unknown(UnknownReason::Unsupported(
-                "a region of the formula is not a box; only box worlds are decided exactly".into(),
+                "a region of the formula is not a box; only box worlds (and polygon worlds in the plane) are decided exactly".into(),
             )),
             stats,
         );
@@ -338,22 +346,62 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
         Ok(v) => v,
         Err(e) => Realizability::Unknown(UnknownReason::Limit(e.to_string())),
     };
-    // A realizable answer rests on tracking any polyline from rest.
+    (runnable(problem, verdict), stats)
+}
+
+/// A realizable answer rests on tracking any polyline from rest: without a
+/// start at rest and 0 inside U it is unknown.
+fn runnable(problem: &Problem, verdict: Realizability) -> Realizability {
     if let Realizability::Realizable(_) = &verdict {
         if !problem.starts_at_rest() {
-            return (
-                Realizability::Unknown(UnknownReason::Unsupported("a run exists for the path, but the system does not start at rest, so following it is not guaranteed".into())),
-                stats,
-            );
+            return Realizability::Unknown(UnknownReason::Unsupported("a run exists for the path, but the system does not start at rest, so following it is not guaranteed".into()));
         }
         if !zero_in_interior(&problem.input) {
-            return (
-                Realizability::Unknown(UnknownReason::Unsupported("a path exists, but 0 is not in the interior of the input set U, so the chain cannot be held still and steered along it".into())),
-                stats,
-            );
+            return Realizability::Unknown(UnknownReason::Unsupported("a path exists, but 0 is not in the interior of the input set U, so the chain cannot be held still and steered along it".into()));
         }
     }
-    (verdict, stats)
+    verdict
+}
+
+/// Whether Y, every obstacle and every region the formula names are boxes.
+fn is_box_world(problem: &Problem, atoms: &std::collections::BTreeSet<String>) -> bool {
+    problem.workspace.as_box().is_some()
+        && problem.obstacles.iter().all(|o| o.shape.as_box().is_some())
+        && problem
+            .regions
+            .iter()
+            .filter(|r| atoms.contains(&r.name))
+            .all(|r| r.shape.as_box().is_some())
+}
+
+/// A world of polygons in the plane, decided on its exact slab decomposition.
+fn decide_polygons(
+    problem: &Problem,
+    atoms: &std::collections::BTreeSet<String>,
+    options: &DecideOptions,
+    stats: &mut DecisionStats,
+) -> Realizability {
+    let regions: Vec<(String, crate::geometry::Polytope)> = problem
+        .regions
+        .iter()
+        .filter(|r| atoms.contains(&r.name))
+        .map(|r| (r.name.clone(), r.shape.to_polytope()))
+        .collect();
+    let obstacles: Vec<crate::geometry::Polytope> = problem
+        .obstacles
+        .iter()
+        .map(|o| o.shape.to_polytope())
+        .collect();
+    let workspace = problem.workspace.to_polytope();
+    match full::decide_plane(problem, &workspace, &regions, &obstacles, options, stats) {
+        Ok(v) => v,
+        Err(crate::abstraction::plane::PlaneError::Limit(e)) => {
+            Realizability::Unknown(UnknownReason::Limit(e.to_string()))
+        }
+        Err(crate::abstraction::plane::PlaneError::Unsupported(why)) => {
+            Realizability::Unknown(UnknownReason::Unsupported(why))
+        }
+    }
 }
 
 /// Proofs that need only the start position: outside Y, or inside an obstacle.
@@ -429,11 +477,11 @@ pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
                 .map(|r| r.name.clone())
                 .collect();
             if visited.is_empty() {
-                format!("a run of {} cells from the start satisfies the formula", w.prefix.len() + w.cycle.len())
+                format!("a run of {} cells from the start satisfies the formula", w.cell_count())
             } else {
                 format!(
                     "a lasso of {} cells through {} satisfies the formula, avoiding every obstacle",
-                    w.prefix.len() + w.cycle.len(),
+                    w.cell_count(),
                     english_list(&visited)
                 )
             }

@@ -486,6 +486,7 @@ fn lasso(
     }
     Some(Witness {
         kind: WitnessKind::Visits,
+        plane: None,
         prefix,
         cycle,
         visits,

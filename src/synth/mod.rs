@@ -340,7 +340,10 @@ fn synthesize_judged(
         .filter_map(|o| o.shape.as_box().cloned())
         .collect();
     let started = Instant::now();
-    let polyline = plan(witness, problem.start(), &obstacles, &options.plan);
+    let polyline = match &witness.plane {
+        Some(lasso) => plane_plan(problem, lasso),
+        None => plan(witness, problem.start(), &obstacles, &options.plan),
+    };
     timings.plan_ms = ms(started);
     // The limits hold past the decision too: a proven answer stands, but no
     // run is claimed once a limit is reached.
@@ -500,10 +503,16 @@ fn synthesize_judged(
             Moving::Blend(&blending),
             Moving::Stop,
         ];
-        let tries = &all[all
-            .iter()
-            .position(|m| m.kind() == options.motion)
-            .unwrap_or(0)..];
+        // Blends and the corridor are certified against boxes only: a
+        // polygon world stops at its waypoints.
+        let first = match kind {
+            WitnessKind::Plane => all.len() - 1,
+            _ => all
+                .iter()
+                .position(|m| m.kind() == options.motion)
+                .unwrap_or(0),
+        };
+        let tries = &all[first..];
         let mut attempted = Ok(None);
         for moving in tries {
             attempted = attempt(moving, &mut run);
@@ -561,6 +570,38 @@ fn synthesize_judged(
     run.gain = Some(gain);
     run.timings = timings;
     run
+}
+
+/// The polyline through a plane lasso (see `plan::plane`).
+fn plane_plan(
+    problem: &Problem,
+    lasso: &crate::certificate::PlaneLasso,
+) -> Result<crate::plan::Polyline, crate::plan::PlanError> {
+    let atoms = problem.formula.atoms();
+    let polytope = |s: &crate::geometry::Shape| s.to_polytope();
+    let workspace = polytope(&problem.workspace);
+    let regions: Vec<_> = problem
+        .regions
+        .iter()
+        .filter(|r| atoms.contains(&r.name))
+        .map(|r| polytope(&r.shape))
+        .collect();
+    let obstacles: Vec<_> = problem
+        .obstacles
+        .iter()
+        .map(|o| polytope(&o.shape))
+        .collect();
+    let regions: Vec<&_> = regions.iter().collect();
+    let obstacles: Vec<&_> = obstacles.iter().collect();
+    crate::plan::plane::plane_polyline(
+        lasso,
+        problem.start(),
+        &crate::plan::plane::PlaneWorld {
+            workspace: &workspace,
+            regions: &regions,
+            obstacles: &obstacles,
+        },
+    )
 }
 
 /// Distance a motion through the corridor keeps from the cells' open faces

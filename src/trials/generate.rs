@@ -2,9 +2,11 @@
 //! `Problem::random`: dimension, order and counts uniform in their bounds;
 //! each goal and obstacle a box whose two corners per axis are uniform in Y;
 //! the start uniform in Y and at rest; the period uniform in its bounds.
+//! With chainsynth's `shapes` option, goals and obstacles in the plane are
+//! those boxes turned about their centres, or random convex polygons.
 
-use super::TrialConf;
-use crate::geometry::{BoxRegion, Shape};
+use super::{Shapes, TrialConf};
+use crate::geometry::{BoxRegion, Polytope, Shape};
 use crate::ltl;
 use crate::spec::{Problem, Region};
 
@@ -55,6 +57,59 @@ fn random_box(rng: &mut Rng, half: &[f64]) -> BoxRegion {
     BoxRegion::new(lo, hi)
 }
 
+/// The polygon with these vertices (counter-clockwise), as `H y <= K` with
+/// one row per edge.
+fn polygon(vertices: &[[f64; 2]]) -> Polytope {
+    let n = vertices.len();
+    let (mut h, mut k) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    for i in 0..n {
+        let (a, b) = (vertices[i], vertices[(i + 1) % n]);
+        // The outward normal of a counter-clockwise edge.
+        let normal = [b[1] - a[1], a[0] - b[0]];
+        k.push(normal[0] * a[0] + normal[1] * a[1]);
+        h.push(normal.to_vec());
+    }
+    Polytope { h, k }
+}
+
+/// A shape of the kind asked for, from the benchmark's random box.
+fn random_shape(rng: &mut Rng, half: &[f64], shapes: Shapes) -> Shape {
+    let b = random_box(rng, half);
+    if shapes == Shapes::Boxes {
+        return Shape::Box(b);
+    }
+    let c = b.center();
+    let (w, h) = (b.hi[0] - b.lo[0], b.hi[1] - b.lo[1]);
+    match shapes {
+        Shapes::Boxes => unreachable!("returned above"),
+        Shapes::RotatedBoxes => {
+            let angle = rng.uniform(0.0, std::f64::consts::PI);
+            let (sin, cos) = angle.sin_cos();
+            let corners: Vec<[f64; 2]> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .iter()
+                .map(|(sx, sy)| {
+                    let (x, y) = (0.5 * sx * w, 0.5 * sy * h);
+                    [c[0] + cos * x - sin * y, c[1] + sin * x + cos * y]
+                })
+                .collect();
+            Shape::from_polytope(polygon(&corners))
+        }
+        Shapes::Polygons => {
+            let n = rng.integer(3, 6);
+            let radius = 0.5 * w.max(h);
+            let mut angles: Vec<f64> = (0..n)
+                .map(|_| rng.uniform(0.0, std::f64::consts::TAU))
+                .collect();
+            angles.sort_by(f64::total_cmp);
+            let corners: Vec<[f64; 2]> = angles
+                .iter()
+                .map(|a| [c[0] + radius * a.cos(), c[1] + radius * a.sin()])
+                .collect();
+            Shape::from_polytope(polygon(&corners))
+        }
+    }
+}
+
 /// A random instance from the configuration, as trial `index` of a run seeded with `seed`.
 pub fn generate(conf: &TrialConf, seed: u64, index: usize) -> Problem {
     let mut rng = Rng::new(
@@ -77,13 +132,13 @@ pub fn generate(conf: &TrialConf, seed: u64, index: usize) -> Problem {
     let regions: Vec<Region> = (0..goals)
         .map(|k| Region {
             name: format!("goal_{k}"),
-            shape: Shape::Box(random_box(&mut rng, &y_half)),
+            shape: random_shape(&mut rng, &y_half, conf.shapes),
         })
         .collect();
     let obstacle_regions: Vec<Region> = (0..obstacles)
         .map(|k| Region {
             name: format!("obstacle_{k}"),
-            shape: Shape::Box(random_box(&mut rng, &y_half)),
+            shape: random_shape(&mut rng, &y_half, conf.shapes),
         })
         .collect();
     let mut init: Vec<f64> = y_half.iter().map(|&h| rng.uniform(-h, h)).collect();

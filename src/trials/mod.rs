@@ -59,6 +59,29 @@ pub struct TrialConf {
     /// uniform in these seconds, instead of the surveillance task.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub deadline_bounds: Option<[f64; 2]>,
+    /// chainsynth's extension, absent from the benchmark's files: the shape
+    /// of goals and obstacles (boxes unless given; others only in 2-D).
+    #[serde(default, skip_serializing_if = "Shapes::is_boxes")]
+    pub shapes: Shapes,
+}
+
+/// The shapes the generator draws for goals and obstacles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Shapes {
+    /// Axis-aligned boxes, as the benchmark's generator draws them.
+    #[default]
+    Boxes,
+    /// The benchmark's boxes, each turned about its centre by a uniform angle.
+    RotatedBoxes,
+    /// Random convex polygons: 3 to 6 vertices at uniform angles on a circle.
+    Polygons,
+}
+
+impl Shapes {
+    fn is_boxes(&self) -> bool {
+        *self == Shapes::Boxes
+    }
 }
 
 fn default_duration() -> [u64; 2] {
@@ -103,6 +126,7 @@ impl TrialConf {
             u: vec![1.0],
             duration_bounds: [30, 60],
             deadline_bounds: None,
+            shapes: Shapes::Boxes,
         }
     }
 
@@ -202,6 +226,12 @@ impl TrialConf {
             return fail(
                 "duration_bounds",
                 format!("a trial of {d1} s at a period of {p0} s exceeds 1e7 steps"),
+            );
+        }
+        if self.shapes != Shapes::Boxes && self.output_dim_bounds != [2, 2] {
+            return fail(
+                "shapes",
+                "rotated boxes and polygons are drawn in the plane only: output_dim_bounds must be [2, 2]".into(),
             );
         }
         if let Some([t0, t1]) = self.deadline_bounds {

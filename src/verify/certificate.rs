@@ -245,20 +245,23 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
         (Verdict::Realizable, _, _) if !problem.timed.is_empty() => Invalid(
             "a task with timed conjuncts is proven realizable by a run that meets its deadlines, not by a lasso of cells: verify the run report".into(),
         ),
+        (Verdict::Realizable, Some(_), None) if !problem.starts_at_rest() => {
+            Invalid("a realizable answer needs a start at rest".into())
+        }
+        (Verdict::Realizable, Some(_), None) if !zero_inside(&problem.input) => {
+            Invalid("a realizable answer needs 0 inside the input set".into())
+        }
+        (Verdict::Realizable, Some(w), None) if w.kind == WitnessKind::Plane => match &w.plane {
+            Some(lasso) => match super::plane::verify_lasso(problem, lasso) {
+                Ok(()) => Valid,
+                Err(why) => Invalid(why),
+            },
+            None => Invalid("a plane witness has no plane lasso".into()),
+        },
         (Verdict::Realizable, Some(w), None) => {
             let Some((y, regions, obstacles)) = box_world(problem) else {
-                return Unchecked("the world has non-box regions".into());
+                return Unchecked("the world has non-box regions outside the plane".into());
             };
-            if !problem.starts_at_rest() {
-                return Invalid("a realizable answer needs a start at rest".into());
-            }
-            let zero_inside = match &problem.input {
-                Shape::Box(b) => (0..b.dims()).all(|j| b.lo[j] < 0.0 && 0.0 < b.hi[j]),
-                Shape::Polytope(p) => p.k.iter().all(|&k| k > 0.0),
-            };
-            if !zero_inside {
-                return Invalid("a realizable answer needs 0 inside the input set".into());
-            }
             if w.cycle.is_empty() || w.prefix.is_empty() {
                 return Invalid("the lasso has an empty prefix or cycle".into());
             }
@@ -327,6 +330,7 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
                         w.cycle.iter().map(label).collect(),
                     )
                 }
+                WitnessKind::Plane => unreachable!("plane witnesses are checked above"),
                 WitnessKind::Visits => {
                     let names: Vec<&str> = obstacles.iter().map(|(n, _)| *n).collect();
                     if !reach_or_recur(&problem.formula, &names) {
@@ -357,6 +361,14 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
     }
 }
 
+/// Whether 0 lies inside U (a realizable answer needs it to hold the chain still).
+fn zero_inside(u: &Shape) -> bool {
+    match u {
+        Shape::Box(b) => (0..b.dims()).all(|j| b.lo[j] < 0.0 && 0.0 < b.hi[j]),
+        Shape::Polytope(p) => p.k.iter().all(|&k| k > 0.0),
+    }
+}
+
 fn verify_refutation(problem: &Problem, r: &Refutation) -> CertificateCheck {
     use CertificateCheck::*;
     let start = problem.start();
@@ -365,25 +377,37 @@ fn verify_refutation(problem: &Problem, r: &Refutation) -> CertificateCheck {
         Refutation::StartOutsideWorkspace => match &problem.workspace {
             Shape::Box(y) if !y.contains(start) => Valid,
             Shape::Box(_) => Invalid("the start lies in the workspace".into()),
-            Shape::Polytope(_) => Unchecked("the workspace is not a box".into()),
+            Shape::Polytope(_) => match super::plane::start_outside(problem) {
+                Some(true) => Valid,
+                Some(false) => Invalid("the start lies in the workspace".into()),
+                None => Unchecked("the workspace is not a box, nor a polygon in the plane".into()),
+            },
         },
         Refutation::StartInObstacle { obstacle: name } => match obstacle(name).map(|o| &o.shape) {
             Some(Shape::Box(b)) if b.contains(start) => Valid,
             Some(Shape::Box(_)) => Invalid(format!("the start is not in {name}")),
-            Some(Shape::Polytope(p)) => {
-                let slack =
-                    p.h.iter()
+            Some(shape) => match super::plane::start_inside(problem, shape) {
+                Some(true) => Valid,
+                Some(false) => Invalid(format!("the start is not in {name}")),
+                None => {
+                    let Shape::Polytope(p) = shape else {
+                        unreachable!("boxes are matched above")
+                    };
+                    let slack = p
+                        .h
+                        .iter()
                         .zip(&p.k)
                         .map(|(row, k)| row.iter().zip(start).map(|(a, b)| a * b).sum::<f64>() - k)
                         .fold(f64::NEG_INFINITY, f64::max);
-                if slack < -1e-9 {
-                    Valid
-                } else {
-                    Unchecked(format!(
-                        "the start is too near the boundary of {name} to decide in floating point"
-                    ))
+                    if slack < -1e-9 {
+                        Valid
+                    } else {
+                        Unchecked(format!(
+                            "the start is too near the boundary of {name} to decide in floating point"
+                        ))
+                    }
                 }
-            }
+            },
             None => Invalid(format!("{name} is not an obstacle of the problem")),
         },
         Refutation::DeadlineUnreachable {
@@ -474,7 +498,13 @@ fn verify_deadline(
 /// when it agrees that the formula is (or is not) realizable.
 fn redecide(problem: &Problem, claimed_realizable: bool) -> CertificateCheck {
     let Some((y, regions, obstacles)) = box_world(problem) else {
-        return CertificateCheck::Unchecked("the world has non-box regions".into());
+        return match super::plane::realizable(problem) {
+            Some(found) => agreement(found, claimed_realizable),
+            None => CertificateCheck::Unchecked(
+                "the world has non-box regions outside the plane, or too many lines to re-check"
+                    .into(),
+            ),
+        };
     };
     let world = World {
         workspace: y,
@@ -483,12 +513,19 @@ fn redecide(problem: &Problem, claimed_realizable: bool) -> CertificateCheck {
         start: problem.start(),
     };
     match grid::realizable(&world, &problem.formula) {
-        Some(found) if found == claimed_realizable => CertificateCheck::Valid,
-        Some(true) => CertificateCheck::Invalid("a run satisfying the formula exists".into()),
-        Some(false) => CertificateCheck::Invalid("no run satisfies the formula".into()),
+        Some(found) => agreement(found, claimed_realizable),
         None => CertificateCheck::Unchecked(format!(
             "the grid is too large to re-check (over {} cells)",
             grid::LIMIT
         )),
+    }
+}
+
+/// Valid when the re-decision agrees with the claim.
+fn agreement(found: bool, claimed_realizable: bool) -> CertificateCheck {
+    match (found, claimed_realizable) {
+        (a, b) if a == b => CertificateCheck::Valid,
+        (true, _) => CertificateCheck::Invalid("a run satisfying the formula exists".into()),
+        (false, _) => CertificateCheck::Invalid("no run satisfies the formula".into()),
     }
 }

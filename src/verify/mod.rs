@@ -4,6 +4,7 @@
 
 mod certificate;
 mod grid;
+mod plane;
 mod run;
 mod tableau;
 mod timed;

@@ -93,6 +93,46 @@ pub(super) fn shape_contains(s: &Shape, y: &[f64]) -> bool {
     }
 }
 
+/// Whether the closed polytope may hold `y`: every row holds up to a small
+/// outward tolerance for the rounding of `H y`. Conservative: near-touches count.
+fn polytope_may_contain(p: &crate::geometry::Polytope, y: &[f64]) -> bool {
+    p.h.iter().zip(&p.k).all(|(row, k)| {
+        let value: f64 = row.iter().zip(y).map(|(a, b)| a * b).sum();
+        let scale: f64 = row.iter().zip(y).map(|(a, b)| (a * b).abs()).sum::<f64>() + k.abs();
+        value <= k + 1e-12 * (1.0 + scale)
+    })
+}
+
+/// Whether the segment from `p` to `q` may meet the closed polytope: the
+/// parameter interval of each row, with a small outward tolerance, meets
+/// [0, 1] and the others. Conservative: near-touches count.
+fn segment_may_meet_polytope(p: &[f64], q: &[f64], poly: &crate::geometry::Polytope) -> bool {
+    let (mut enter, mut leave) = (0.0f64, 1.0f64);
+    for (row, &k) in poly.h.iter().zip(&poly.k) {
+        let at = |y: &[f64]| row.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
+        let size = |y: &[f64]| row.iter().zip(y).map(|(a, b)| (a * b).abs()).sum::<f64>();
+        let scale = size(p) + size(q) + k.abs();
+        let room = k + 1e-12 * (1.0 + scale) - at(p);
+        let slope = at(q) - at(p);
+        // room - t slope >= 0 on the part of [0, 1] inside the row.
+        if slope.abs() <= 1e-15 * (1.0 + scale) {
+            if room < 0.0 {
+                return false;
+            }
+            continue;
+        }
+        if slope > 0.0 {
+            leave = leave.min(room / slope);
+        } else {
+            enter = enter.max(room / slope);
+        }
+        if enter > leave {
+            return false;
+        }
+    }
+    true
+}
+
 /// Whether the segment from `p` to `q` may meet the closed box: the
 /// intersection of the per-axis parameter intervals with [0, 1], computed with
 /// a small outward tolerance, is not empty. Conservative: near-touches count.
@@ -177,7 +217,11 @@ pub fn verify_trajectory(
             flag(k, "the position leaves the workspace".into());
         }
         for o in &problem.obstacles {
-            if shape_contains(&o.shape, &y) {
+            let inside = match &o.shape {
+                Shape::Box(_) => shape_contains(&o.shape, &y),
+                Shape::Polytope(p) => polytope_may_contain(p, &y),
+            };
+            if inside {
                 flag(k, format!("the position is inside {}", o.name));
             }
         }
@@ -190,12 +234,7 @@ pub fn verify_trajectory(
             for o in &problem.obstacles {
                 let hit = match &o.shape {
                     Shape::Box(b) => segment_may_meet_box(&y, &z, &b.lo, &b.hi),
-                    // A polytope is convex: check the segment's ends and midpoint only
-                    // when it is not a box (conservative enough for short steps).
-                    Shape::Polytope(_) => {
-                        let mid: Vec<f64> = y.iter().zip(&z).map(|(a, b)| 0.5 * (a + b)).collect();
-                        shape_contains(&o.shape, &mid)
-                    }
+                    Shape::Polytope(p) => segment_may_meet_polytope(&y, &z, p),
                 };
                 if hit {
                     flag(
@@ -260,9 +299,11 @@ pub fn verify_trajectory(
     let mut all_visited_at = Vec::new();
     let mut seen = vec![false; goals.len()];
     if !goals.is_empty() {
+        // A goal counts when entered: dwelling in it is one visit.
         for (k, l) in labels.iter().enumerate() {
             for (g, name) in goals.iter().enumerate() {
-                seen[g] |= l.contains(*name);
+                let entered = l.contains(*name) && (k == 0 || !labels[k - 1].contains(*name));
+                seen[g] |= entered;
             }
             if seen.iter().all(|&s| s) {
                 all_visited_at.push(k as f64 * dt);

@@ -1,0 +1,703 @@
+//! The exact cell decomposition of a world of convex polygons in the plane,
+//! in rational arithmetic: vertical slabs through every vertex and every
+//! crossing of two polygon edges.
+//!
+//! Inside an open slab no two edges cross, so the edges that span it are
+//! ordered by height; they cut it into open trapezoids and open edge pieces.
+//! Each vertical line between slabs is cut by the edges meeting it into
+//! points and open intervals. No cell meets a polygon's boundary unless it
+//! lies in it, so each cell is inside or outside every closed polygon and
+//! has one label. Every cell is the relative interior of the convex hull of
+//! its vertices, and two cells are adjacent when one lies in the closure of
+//! the other, as in the box decomposition (see the module above).
+//!
+//! ```text
+//!   x0      x1        x2    three vertical lines, two slabs;
+//!   |  T2   |   T4    |     in each slab the edges e, f are ordered:
+//!   |-------|---------|  f  trapezoids T1..T4, edge pieces, and on each
+//!   |  T1   |   T3   /|     line points and intervals
+//!   |_______|_______/_|  e
+//! ```
+//!
+//! Exactness: every input number is read as the rational it is, and every
+//! predicate (which side of an edge, which height first) is decided
+//! exactly; floating point only screens the many cases far from zero.
+
+use std::cmp::Ordering;
+use std::time::Instant;
+
+use num_rational::BigRational;
+use num_traits::{Signed, Zero};
+
+use super::AbstractionError;
+use crate::geometry::Polytope;
+
+/// An exact rational number.
+pub type Q = BigRational;
+
+/// An exact point of the plane.
+pub type Point = [Q; 2];
+
+/// A closed halfplane `a . y <= c`, exactly and in floating point.
+#[derive(Clone, Debug)]
+struct Halfplane {
+    a: [Q; 2],
+    c: Q,
+    approx: [f64; 3],
+}
+
+impl Halfplane {
+    fn new(a0: f64, a1: f64, c: f64) -> Option<Halfplane> {
+        Some(Halfplane {
+            a: [Q::from_float(a0)?, Q::from_float(a1)?],
+            c: Q::from_float(c)?,
+            approx: [a0, a1, c],
+        })
+    }
+
+    /// The sign of `a . p - c`, screened in floating point first.
+    fn side(&self, p: &Point, approx: &[f64; 2]) -> Ordering {
+        let [a0, a1, c] = self.approx;
+        let value = a0 * approx[0] + a1 * approx[1] - c;
+        let scale = (a0 * approx[0]).abs() + (a1 * approx[1]).abs() + c.abs();
+        // Rounding of the point (relative 2^-53 per coordinate) and of the
+        // three operations stays far below this.
+        if value.abs() > 1e-12 * scale {
+            return value.partial_cmp(&0.0).expect("finite");
+        }
+        (&self.a[0] * &p[0] + &self.a[1] * &p[1]).cmp(&self.c)
+    }
+}
+
+/// A closed convex polygon as halfplanes.
+#[derive(Clone, Debug)]
+struct ExactPolygon {
+    rows: Vec<Halfplane>,
+}
+
+impl ExactPolygon {
+    /// `None` when some number is not finite or the polytope is not in the plane.
+    fn new(p: &Polytope) -> Option<ExactPolygon> {
+        let mut rows = Vec::with_capacity(p.h.len());
+        for (row, &k) in p.h.iter().zip(&p.k) {
+            let [a0, a1] = row[..] else {
+                return None;
+            };
+            rows.push(Halfplane::new(a0, a1, k)?);
+        }
+        Some(ExactPolygon { rows })
+    }
+
+    fn contains(&self, p: &Point, approx: &[f64; 2]) -> bool {
+        self.rows
+            .iter()
+            .all(|h| h.side(p, approx) != Ordering::Greater)
+    }
+
+    fn clipped(&self, other: &ExactPolygon) -> ExactPolygon {
+        let mut rows = self.rows.clone();
+        rows.extend(other.rows.iter().cloned());
+        ExactPolygon { rows }
+    }
+
+    /// The vertices in counter-clockwise order (one for a point, two for a
+    /// segment, none when empty). Only for a bounded polygon.
+    fn vertices(&self) -> Vec<Point> {
+        let mut points: Vec<Point> = Vec::new();
+        for (i, g) in self.rows.iter().enumerate() {
+            for h in &self.rows[i + 1..] {
+                let det = &g.a[0] * &h.a[1] - &g.a[1] * &h.a[0];
+                if det.is_zero() {
+                    continue;
+                }
+                let x = (&g.c * &h.a[1] - &h.c * &g.a[1]) / &det;
+                let y = (&g.a[0] * &h.c - &h.a[0] * &g.c) / &det;
+                let p = [x, y];
+                let approx = to_f64(&p);
+                if self.contains(&p, &approx) {
+                    points.push(p);
+                }
+            }
+        }
+        convex_hull(points)
+    }
+
+    /// Whether the polygon is bounded: no direction along a row's line
+    /// (where the recession cone's edges would lie) keeps every row.
+    fn is_bounded(&self) -> bool {
+        let recedes = |d: &[Q; 2]| {
+            self.rows
+                .iter()
+                .all(|h| !(&h.a[0] * &d[0] + &h.a[1] * &d[1]).is_positive())
+        };
+        let lines: Vec<&Halfplane> = self
+            .rows
+            .iter()
+            .filter(|h| !(h.a[0].is_zero() && h.a[1].is_zero()))
+            .collect();
+        !lines.is_empty()
+            && lines.iter().all(|h| {
+                let along = [-h.a[1].clone(), h.a[0].clone()];
+                let back = [h.a[1].clone(), -h.a[0].clone()];
+                !(recedes(&along) || recedes(&back))
+            })
+    }
+}
+
+/// The floating-point approximation of an exact point.
+pub fn to_f64(p: &Point) -> [f64; 2] {
+    use num_traits::ToPrimitive;
+    [
+        p[0].to_f64().unwrap_or(f64::NAN),
+        p[1].to_f64().unwrap_or(f64::NAN),
+    ]
+}
+
+/// `(b - a) x (c - a)`: positive when `a, b, c` turn left.
+fn cross(a: &Point, b: &Point, c: &Point) -> Q {
+    (&b[0] - &a[0]) * (&c[1] - &a[1]) - (&b[1] - &a[1]) * (&c[0] - &a[0])
+}
+
+/// The convex hull in counter-clockwise order, without repeated or collinear points.
+fn convex_hull(mut points: Vec<Point>) -> Vec<Point> {
+    points.sort();
+    points.dedup();
+    if points.len() <= 2 {
+        return points;
+    }
+    let mut hull: Vec<Point> = Vec::with_capacity(2 * points.len());
+    for pass in 0..2 {
+        let floor = hull.len();
+        let ordered: Box<dyn Iterator<Item = &Point>> = if pass == 0 {
+            Box::new(points.iter())
+        } else {
+            Box::new(points.iter().rev())
+        };
+        for p in ordered {
+            while hull.len() >= floor + 2
+                && !cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p).is_positive()
+            {
+                hull.pop();
+            }
+            hull.push(p.clone());
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// A cell: the relative interior of the convex hull of `vertices`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlaneCell {
+    /// Vertices in counter-clockwise order (two for a piece of a line, one for a point).
+    pub vertices: Vec<Point>,
+    /// A point of the cell.
+    pub inside: Point,
+    /// 0, 1 or 2.
+    pub dimension: usize,
+    /// Indices of the regions that contain it.
+    pub label: Vec<usize>,
+    /// Outside every obstacle (every cell lies in Y).
+    pub free: bool,
+}
+
+/// The decomposition: cells of Y and which free cells are adjacent.
+#[derive(Clone, Debug)]
+pub struct PlaneComplex {
+    /// Cells, each inside or outside every region and obstacle.
+    pub cells: Vec<PlaneCell>,
+    /// For each cell, the free cells adjacent to it.
+    pub neighbours: Vec<Vec<usize>>,
+    lines: Vec<Line>,
+    xs: Vec<Q>,
+    slabs: Vec<Slab>,
+}
+
+/// The cells on one vertical line: points at `heights`, open intervals between.
+#[derive(Clone, Debug)]
+struct Line {
+    heights: Vec<Q>,
+    /// Cell ids: point, interval, point, ... (`2 * heights.len() - 1`).
+    cells: Vec<usize>,
+}
+
+/// The edges spanning one open slab, from the bottom up, and its cells.
+#[derive(Clone, Debug)]
+struct Slab {
+    /// Per edge position: its segment.
+    edges: Vec<usize>,
+    /// Cell ids: edge, trapezoid, edge, ...
+    cells: Vec<usize>,
+}
+
+/// Why the plane decomposition does not apply.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlaneError {
+    /// A limit was reached.
+    #[error(transparent)]
+    Limit(#[from] AbstractionError),
+    /// The workspace is unbounded, or a number is not finite.
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+/// A polygon edge from `lo` to `hi` (`lo` first in (x, y) order).
+#[derive(Clone, Debug)]
+struct Segment {
+    lo: Point,
+    hi: Point,
+}
+
+impl Segment {
+    fn vertical(&self) -> bool {
+        self.lo[0] == self.hi[0]
+    }
+
+    /// The height at `x`, for a non-vertical segment spanning `x`.
+    fn height_at(&self, x: &Q) -> Q {
+        if *x == self.lo[0] {
+            return self.lo[1].clone();
+        }
+        if *x == self.hi[0] {
+            return self.hi[1].clone();
+        }
+        let t = (x - &self.lo[0]) / (&self.hi[0] - &self.lo[0]);
+        &self.lo[1] + t * (&self.hi[1] - &self.lo[1])
+    }
+
+    fn approx_bounds(&self) -> [f64; 4] {
+        let (a, b) = (to_f64(&self.lo), to_f64(&self.hi));
+        let pad = |v: f64| 1e-9 * (1.0 + v.abs());
+        [
+            a[0].min(b[0]) - pad(a[0]),
+            a[0].max(b[0]) + pad(b[0]),
+            a[1].min(b[1]) - pad(a[1].max(b[1]).abs()),
+            a[1].max(b[1]) + pad(a[1].max(b[1]).abs()),
+        ]
+    }
+}
+
+/// The crossing point of two segments that cross at one point inside both
+/// (touching at an end is not a crossing: the end is a vertex already).
+fn crossing(s: &Segment, t: &Segment) -> Option<Point> {
+    let d1 = cross(&t.lo, &t.hi, &s.lo);
+    let d2 = cross(&t.lo, &t.hi, &s.hi);
+    let d3 = cross(&s.lo, &s.hi, &t.lo);
+    let d4 = cross(&s.lo, &s.hi, &t.hi);
+    let opposite =
+        |a: &Q, b: &Q| (a.is_positive() && b.is_negative()) || (a.is_negative() && b.is_positive());
+    if !(opposite(&d1, &d2) && opposite(&d3, &d4)) {
+        return None;
+    }
+    let t = &d1 / (&d1 - &d2);
+    Some([
+        &s.lo[0] + &t * (&s.hi[0] - &s.lo[0]),
+        &s.lo[1] + &t * (&s.hi[1] - &s.lo[1]),
+    ])
+}
+
+/// A world in the plane: Y, the labelling regions and the obstacles, as polytopes.
+pub struct PlaneWorld<'a> {
+    /// Y.
+    pub workspace: &'a Polytope,
+    /// Regions, labelled by index.
+    pub regions: &'a [&'a Polytope],
+    /// Obstacles.
+    pub obstacles: &'a [&'a Polytope],
+}
+
+/// Decomposes Y among the regions and obstacles.
+///
+/// # Errors
+/// A limit (cells, time), or a world this does not decide (Y unbounded, a
+/// number not finite, not in the plane).
+///
+/// # Complexity
+/// With n polygon edges and k crossings: O((n + k) n) cells, each labelled
+/// against every polygon.
+pub fn decompose_plane(
+    world: &PlaneWorld,
+    max_cells: usize,
+    deadline: Option<Instant>,
+) -> Result<PlaneComplex, PlaneError> {
+    let exact = |p: &Polytope| {
+        ExactPolygon::new(p).ok_or_else(|| {
+            PlaneError::Unsupported(
+                "a polygon has a number that is not finite, or is not in the plane".into(),
+            )
+        })
+    };
+    let y = exact(world.workspace)?;
+    if !y.is_bounded() {
+        return Err(PlaneError::Unsupported(
+            "the workspace is not bounded".into(),
+        ));
+    }
+    let regions = world
+        .regions
+        .iter()
+        .map(|p| exact(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let obstacles = world
+        .obstacles
+        .iter()
+        .map(|p| exact(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    // Every polygon clipped to Y: its edges and lone points.
+    let mut segments: Vec<Segment> = Vec::new();
+    let mut points: Vec<Point> = Vec::new();
+    for polygon in std::iter::once(&y).chain(&regions).chain(&obstacles) {
+        let v = polygon.clipped(&y).vertices();
+        match v.len() {
+            0 => {}
+            1 => points.push(v[0].clone()),
+            n => {
+                let sides = if n == 2 { 1 } else { n };
+                for i in 0..sides {
+                    let (a, b) = (v[i].clone(), v[(i + 1) % n].clone());
+                    let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
+                    segments.push(Segment { lo, hi });
+                }
+            }
+        }
+    }
+    let late = || crate::limits::exceeded(deadline).map(AbstractionError::from);
+    // Slab boundaries: every end, lone point and crossing.
+    let mut xs: Vec<Q> = segments
+        .iter()
+        .flat_map(|s| [s.lo[0].clone(), s.hi[0].clone()])
+        .chain(points.iter().map(|p| p[0].clone()))
+        .collect();
+    let bounds: Vec<[f64; 4]> = segments.iter().map(Segment::approx_bounds).collect();
+    for i in 0..segments.len() {
+        if let Some(limit) = late() {
+            return Err(limit.into());
+        }
+        for j in i + 1..segments.len() {
+            let (a, b) = (&bounds[i], &bounds[j]);
+            if a[1] < b[0] || b[1] < a[0] || a[3] < b[2] || b[3] < a[2] {
+                continue;
+            }
+            if let Some(p) = crossing(&segments[i], &segments[j]) {
+                xs.push(p[0].clone());
+            }
+        }
+    }
+    xs.sort();
+    xs.dedup();
+    let index_of = |x: &Q| xs.binary_search(x).expect("every end is a slab boundary");
+    let spans: Vec<(usize, usize)> = segments
+        .iter()
+        .map(|s| (index_of(&s.lo[0]), index_of(&s.hi[0])))
+        .collect();
+    let mut complex = PlaneComplex {
+        cells: Vec::new(),
+        neighbours: Vec::new(),
+        lines: Vec::with_capacity(xs.len()),
+        xs: Vec::new(),
+        slabs: Vec::with_capacity(xs.len().saturating_sub(1)),
+    };
+    let add = |complex: &mut PlaneComplex,
+               vertices: Vec<Point>,
+               inside: Point|
+     -> Result<usize, PlaneError> {
+        if complex.cells.len() >= max_cells {
+            return Err(AbstractionError::TooManyCells(max_cells).into());
+        }
+        let approx = to_f64(&inside);
+        let label = (0..regions.len())
+            .filter(|&r| regions[r].contains(&inside, &approx))
+            .collect();
+        let free = !obstacles.iter().any(|o| o.contains(&inside, &approx));
+        let dimension = vertices.len().min(3) - 1;
+        complex.cells.push(PlaneCell {
+            vertices,
+            inside,
+            dimension,
+            label,
+            free,
+        });
+        Ok(complex.cells.len() - 1)
+    };
+    let two = Q::from_integer(2.into());
+    for (i, x) in xs.iter().enumerate() {
+        if let Some(limit) = late() {
+            return Err(limit.into());
+        }
+        let mut heights: Vec<Q> = points
+            .iter()
+            .filter(|p| p[0] == *x)
+            .map(|p| p[1].clone())
+            .collect();
+        for (s, &(lo, hi)) in segments.iter().zip(&spans) {
+            if lo <= i && i <= hi {
+                if s.vertical() {
+                    heights.extend([s.lo[1].clone(), s.hi[1].clone()]);
+                } else {
+                    heights.push(s.height_at(x));
+                }
+            }
+        }
+        heights.sort();
+        heights.dedup();
+        let mut cells = Vec::with_capacity(2 * heights.len());
+        for (k, h) in heights.iter().enumerate() {
+            if k > 0 {
+                let below = &heights[k - 1];
+                let middle = (below + h) / &two;
+                let ends = vec![[x.clone(), below.clone()], [x.clone(), h.clone()]];
+                cells.push(add(&mut complex, ends, [x.clone(), middle])?);
+            }
+            let p = [x.clone(), h.clone()];
+            cells.push(add(&mut complex, vec![p.clone()], p)?);
+        }
+        complex.lines.push(Line { heights, cells });
+    }
+    for i in 0..xs.len().saturating_sub(1) {
+        if let Some(limit) = late() {
+            return Err(limit.into());
+        }
+        let (left, right) = (&xs[i], &xs[i + 1]);
+        let middle_x = (left + right) / &two;
+        let mut edges: Vec<(Q, usize)> = (0..segments.len())
+            .filter(|&s| spans[s].0 <= i && spans[s].1 > i)
+            .map(|s| (segments[s].height_at(&middle_x), s))
+            .collect();
+        edges.sort_by(|a, b| a.0.cmp(&b.0));
+        // Edges on one line within the slab are one position.
+        edges.dedup_by(|a, b| a.0 == b.0);
+        let mut cells = Vec::with_capacity(2 * edges.len());
+        for (k, (height, s)) in edges.iter().enumerate() {
+            let seg = &segments[*s];
+            let ends = |s: &Segment| {
+                [
+                    [left.clone(), s.height_at(left)],
+                    [right.clone(), s.height_at(right)],
+                ]
+            };
+            if k > 0 {
+                let below = &segments[edges[k - 1].1];
+                let [bl, br] = ends(below);
+                let [tl, tr] = ends(seg);
+                let mut corners = vec![bl, br];
+                corners.extend([tr, tl]);
+                corners.dedup();
+                if corners.first() == corners.last() {
+                    corners.pop();
+                }
+                let middle = (&edges[k - 1].0 + height) / &two;
+                cells.push(add(&mut complex, corners, [middle_x.clone(), middle])?);
+            }
+            cells.push(add(
+                &mut complex,
+                ends(seg).to_vec(),
+                [middle_x.clone(), height.clone()],
+            )?);
+        }
+        complex.slabs.push(Slab {
+            edges: edges.into_iter().map(|(_, s)| s).collect(),
+            cells,
+        });
+    }
+    complex.xs = xs;
+    complex.link(&segments);
+    Ok(complex)
+}
+
+impl PlaneComplex {
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Whether there are no cells (Y is empty).
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    /// Records adjacency: each cell with the cells in its closure.
+    fn link(&mut self, segments: &[Segment]) {
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for line in &self.lines {
+            for k in (1..line.cells.len()).step_by(2) {
+                pairs.push((line.cells[k], line.cells[k - 1]));
+                pairs.push((line.cells[k], line.cells[k + 1]));
+            }
+        }
+        for (i, slab) in self.slabs.iter().enumerate() {
+            let (left, right) = (&self.lines[i], &self.lines[i + 1]);
+            let (xl, xr) = (&self.xs[i], &self.xs[i + 1]);
+            // Position in a line's cells of the point at a height.
+            let at = |line: &Line, h: &Q| {
+                2 * line
+                    .heights
+                    .binary_search(h)
+                    .expect("an edge meets the line")
+            };
+            let ends: Vec<(usize, usize)> = slab
+                .edges
+                .iter()
+                .map(|&s| {
+                    (
+                        at(left, &segments[s].height_at(xl)),
+                        at(right, &segments[s].height_at(xr)),
+                    )
+                })
+                .collect();
+            for (k, &(l, r)) in ends.iter().enumerate() {
+                let edge = slab.cells[2 * k];
+                pairs.push((edge, left.cells[l]));
+                pairs.push((edge, right.cells[r]));
+                if k > 0 {
+                    let trapezoid = slab.cells[2 * k - 1];
+                    let (lb, rb) = ends[k - 1];
+                    pairs.push((trapezoid, edge));
+                    pairs.push((trapezoid, slab.cells[2 * k - 2]));
+                    pairs.extend(left.cells[lb..=l].iter().map(|&c| (trapezoid, c)));
+                    pairs.extend(right.cells[rb..=r].iter().map(|&c| (trapezoid, c)));
+                }
+            }
+        }
+        self.neighbours = vec![Vec::new(); self.cells.len()];
+        for (a, b) in pairs {
+            if self.cells[a].free && self.cells[b].free {
+                self.neighbours[a].push(b);
+                self.neighbours[b].push(a);
+            }
+        }
+    }
+
+    /// The cell holding `p`, if `p` lies in Y.
+    pub fn locate(&self, p: &[f64; 2]) -> Option<usize> {
+        let exact = [Q::from_float(p[0])?, Q::from_float(p[1])?];
+        match self.xs.binary_search(&exact[0]) {
+            Ok(i) => {
+                let line = &self.lines[i];
+                match line.heights.binary_search(&exact[1]) {
+                    Ok(k) => Some(line.cells[2 * k]),
+                    Err(k) if k == 0 || k == line.heights.len() => None,
+                    Err(k) => Some(line.cells[2 * k - 1]),
+                }
+            }
+            Err(i) if i == 0 || i == self.xs.len() => None,
+            Err(i) => {
+                let slab = &self.slabs[i - 1];
+                // The slab's cells in order; find the first edge at or above p.
+                for (k, &c) in slab.cells.iter().enumerate().step_by(2) {
+                    let edge = &self.cells[c];
+                    let height = line_height(&edge.vertices[0], &edge.vertices[1], &exact[0]);
+                    match exact[1].cmp(&height) {
+                        Ordering::Equal => return Some(c),
+                        Ordering::Less if k == 0 => return None,
+                        Ordering::Less => return Some(slab.cells[k - 1]),
+                        Ordering::Greater => {}
+                    }
+                }
+                None
+            }
+        }
+    }
+}
+
+/// The height at `x` of the line through `a` and `b` (not vertical).
+fn line_height(a: &Point, b: &Point, x: &Q) -> Q {
+    &a[1] + (x - &a[0]) / (&b[0] - &a[0]) * (&b[1] - &a[1])
+}
+
+/// Whether `p` lies in the relative interior of the convex hull of `vertices`
+/// (counter-clockwise, as cells have them).
+pub fn cell_contains(vertices: &[Point], p: &Point) -> bool {
+    match vertices {
+        [v] => v == p,
+        [a, b] => {
+            cross(a, b, p).is_zero() && {
+                let along = |q: &Point| {
+                    (&q[0] - &a[0]) * (&b[0] - &a[0]) + (&q[1] - &a[1]) * (&b[1] - &a[1])
+                };
+                let t = along(p);
+                t.is_positive() && t < along(b)
+            }
+        }
+        _ => (0..vertices.len())
+            .all(|i| cross(&vertices[i], &vertices[(i + 1) % vertices.len()], p).is_positive()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn polygon(rows: &[([f64; 2], f64)]) -> Polytope {
+        Polytope {
+            h: rows.iter().map(|(a, _)| a.to_vec()).collect(),
+            k: rows.iter().map(|(_, c)| *c).collect(),
+        }
+    }
+
+    fn square(lo: f64, hi: f64) -> Polytope {
+        polygon(&[
+            ([-1.0, 0.0], -lo),
+            ([1.0, 0.0], hi),
+            ([0.0, -1.0], -lo),
+            ([0.0, 1.0], hi),
+        ])
+    }
+
+    fn q(p: [f64; 2]) -> Point {
+        [Q::from_float(p[0]).unwrap(), Q::from_float(p[1]).unwrap()]
+    }
+
+    #[test]
+    fn an_empty_square_is_nine_cells_and_every_cell_holds_its_point() {
+        let y = square(0.0, 1.0);
+        let c = decompose_plane(
+            &PlaneWorld {
+                workspace: &y,
+                regions: &[],
+                obstacles: &[],
+            },
+            1000,
+            None,
+        )
+        .unwrap();
+        // Two lines of 3 points and 2 intervals... in fact 2 lines x (2 points + 1 interval)
+        // and one slab of 2 edges and 1 trapezoid.
+        assert_eq!(c.len(), 9);
+        for cell in &c.cells {
+            assert!(cell_contains(&cell.vertices, &cell.inside), "{cell:?}");
+            assert!(cell.free);
+        }
+        let middle = c.locate(&[0.5, 0.5]).unwrap();
+        assert_eq!(c.cells[middle].dimension, 2);
+        // The open square meets the closure of nothing but touches all 8 boundary cells.
+        assert_eq!(c.neighbours[middle].len(), 8);
+        assert_eq!(c.locate(&[1.5, 0.5]), None);
+    }
+
+    #[test]
+    fn a_diagonal_wall_splits_the_square_and_its_corner_is_exact() {
+        let y = square(0.0, 1.0);
+        // The closed triangle below the diagonal y <= x, inside Y.
+        let wall = polygon(&[([-1.0, 1.0], 0.0), ([0.0, -1.0], 0.0), ([1.0, 0.0], 1.0)]);
+        let c = decompose_plane(
+            &PlaneWorld {
+                workspace: &y,
+                regions: &[],
+                obstacles: &[&wall],
+            },
+            1000,
+            None,
+        )
+        .unwrap();
+        let above = c.locate(&[0.25, 0.75]).unwrap();
+        assert!(c.cells[above].free);
+        assert!(!c.cells[c.locate(&[0.75, 0.25]).unwrap()].free);
+        // The diagonal itself is in the closed wall.
+        assert!(!c.cells[c.locate(&[0.5, 0.5]).unwrap()].free);
+        let v = q([0.1, 0.1]);
+        assert!(cell_contains(
+            &c.cells[c.locate(&[0.1, 0.1]).unwrap()].vertices,
+            &v
+        ));
+    }
+}
