@@ -36,6 +36,7 @@ pub mod automaton;
 pub mod certificate;
 pub mod cli;
 pub mod control;
+pub mod exact;
 pub mod geometry;
 pub mod io;
 pub mod limits;

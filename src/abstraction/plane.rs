@@ -21,19 +21,16 @@
 //!
 //! Exactness: every input number is read as the rational it is, and every
 //! predicate (which side of an edge, which height first) is decided
-//! exactly; floating point only screens the many cases far from zero.
+//! exactly; floating point only screens the many cases far from zero. Every
+//! point is where two input lines meet, and every height is read on an
+//! input line, so the numbers stay small.
 
 use std::cmp::Ordering;
 use std::time::Instant;
 
-use num_rational::BigRational;
-use num_traits::{Signed, Zero};
-
 use super::AbstractionError;
+pub use crate::exact::Frac as Q;
 use crate::geometry::Polytope;
-
-/// An exact rational number.
-pub type Q = BigRational;
 
 /// An exact point of the plane.
 pub type Point = [Q; 2];
@@ -49,8 +46,8 @@ struct Halfplane {
 impl Halfplane {
     fn new(a0: f64, a1: f64, c: f64) -> Option<Halfplane> {
         Some(Halfplane {
-            a: [Q::from_float(a0)?, Q::from_float(a1)?],
-            c: Q::from_float(c)?,
+            a: [Q::from_f64(a0)?, Q::from_f64(a1)?],
+            c: Q::from_f64(c)?,
             approx: [a0, a1, c],
         })
     }
@@ -92,6 +89,14 @@ impl ExactPolygon {
         self.rows
             .iter()
             .all(|h| h.side(p, approx) != Ordering::Greater)
+    }
+
+    /// A row whose line holds both points (every edge of the polygon lies on one).
+    fn line_through(&self, a: &Point, b: &Point) -> Option<&Halfplane> {
+        let on = |h: &Halfplane, p: &Point| (&h.a[0] * &p[0] + &h.a[1] * &p[1]) == h.c;
+        self.rows
+            .iter()
+            .find(|h| !(h.a[0].is_zero() && h.a[1].is_zero()) && on(h, a) && on(h, b))
     }
 
     fn clipped(&self, other: &ExactPolygon) -> ExactPolygon {
@@ -146,11 +151,7 @@ impl ExactPolygon {
 
 /// The floating-point approximation of an exact point.
 pub fn to_f64(p: &Point) -> [f64; 2] {
-    use num_traits::ToPrimitive;
-    [
-        p[0].to_f64().unwrap_or(f64::NAN),
-        p[1].to_f64().unwrap_or(f64::NAN),
-    ]
+    [p[0].to_f64(), p[1].to_f64()]
 }
 
 /// `(b - a) x (c - a)`: positive when `a, b, c` turn left.
@@ -241,11 +242,14 @@ pub enum PlaneError {
     Unsupported(String),
 }
 
-/// A polygon edge from `lo` to `hi` (`lo` first in (x, y) order).
+/// A polygon edge from `lo` to `hi` (`lo` first in (x, y) order), on the
+/// input line `a . y = c`.
 #[derive(Clone, Debug)]
 struct Segment {
     lo: Point,
     hi: Point,
+    a: [Q; 2],
+    c: Q,
 }
 
 impl Segment {
@@ -261,8 +265,7 @@ impl Segment {
         if *x == self.hi[0] {
             return self.hi[1].clone();
         }
-        let t = (x - &self.lo[0]) / (&self.hi[0] - &self.lo[0]);
-        &self.lo[1] + t * (&self.hi[1] - &self.lo[1])
+        (&self.c - &self.a[0] * x) / &self.a[1]
     }
 
     fn approx_bounds(&self) -> [f64; 4] {
@@ -289,10 +292,11 @@ fn crossing(s: &Segment, t: &Segment) -> Option<Point> {
     if !(opposite(&d1, &d2) && opposite(&d3, &d4)) {
         return None;
     }
-    let t = &d1 / (&d1 - &d2);
+    // Where the two input lines meet: numbers of the inputs' size.
+    let det = &s.a[0] * &t.a[1] - &s.a[1] * &t.a[0];
     Some([
-        &s.lo[0] + &t * (&s.hi[0] - &s.lo[0]),
-        &s.lo[1] + &t * (&s.hi[1] - &s.lo[1]),
+        (&s.c * &t.a[1] - &t.c * &s.a[1]) / &det,
+        (&s.a[0] * &t.c - &t.a[0] * &s.c) / &det,
     ])
 }
 
@@ -347,7 +351,8 @@ pub fn decompose_plane(
     let mut segments: Vec<Segment> = Vec::new();
     let mut points: Vec<Point> = Vec::new();
     for polygon in std::iter::once(&y).chain(&regions).chain(&obstacles) {
-        let v = polygon.clipped(&y).vertices();
+        let clipped = polygon.clipped(&y);
+        let v = clipped.vertices();
         match v.len() {
             0 => {}
             1 => points.push(v[0].clone()),
@@ -355,8 +360,17 @@ pub fn decompose_plane(
                 let sides = if n == 2 { 1 } else { n };
                 for i in 0..sides {
                     let (a, b) = (v[i].clone(), v[(i + 1) % n].clone());
+                    let line = clipped
+                        .line_through(&a, &b)
+                        .expect("every edge of a polygon lies on one of its rows")
+                        .clone();
                     let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
-                    segments.push(Segment { lo, hi });
+                    segments.push(Segment {
+                        lo,
+                        hi,
+                        a: line.a,
+                        c: line.c,
+                    });
                 }
             }
         }
@@ -419,7 +433,7 @@ pub fn decompose_plane(
         });
         Ok(complex.cells.len() - 1)
     };
-    let two = Q::from_integer(2.into());
+    let two = Q::integer(2);
     for (i, x) in xs.iter().enumerate() {
         if let Some(limit) = late() {
             return Err(limit.into());
@@ -569,7 +583,7 @@ impl PlaneComplex {
 
     /// The cell holding `p`, if `p` lies in Y.
     pub fn locate(&self, p: &[f64; 2]) -> Option<usize> {
-        let exact = [Q::from_float(p[0])?, Q::from_float(p[1])?];
+        let exact = [Q::from_f64(p[0])?, Q::from_f64(p[1])?];
         match self.xs.binary_search(&exact[0]) {
             Ok(i) => {
                 let line = &self.lines[i];
@@ -644,7 +658,7 @@ mod tests {
     }
 
     fn q(p: [f64; 2]) -> Point {
-        [Q::from_float(p[0]).unwrap(), Q::from_float(p[1]).unwrap()]
+        [Q::from_f64(p[0]).unwrap(), Q::from_f64(p[1]).unwrap()]
     }
 
     #[test]

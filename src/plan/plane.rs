@@ -8,8 +8,6 @@
 //! in Y, miss every closed obstacle, and see the regions in the order of the
 //! cells it stands for (up to repetition), so the run's word is the lasso's.
 
-use num_traits::{One, Signed, Zero};
-
 use super::{Corridor, PlanError, Polyline, SegmentCertificate, Waypoint};
 use crate::abstraction::plane::{cell_contains, to_f64, Point, Q};
 use crate::certificate::{ExactCell, PlaneLasso};
@@ -26,7 +24,7 @@ pub struct PlaneWorld<'a> {
 }
 
 fn exact(x: f64) -> Option<Q> {
-    Q::from_float(x)
+    Q::from_f64(x)
 }
 
 fn point_of(y: &[f64]) -> Option<Point> {
@@ -76,7 +74,7 @@ fn word_along(p: &Point, q: &Point, regions: &[&Polytope]) -> Option<Vec<Vec<usi
     );
     cuts.sort();
     cuts.dedup();
-    let two = Q::from_integer(2.into());
+    let two = Q::integer(2);
     let mut samples: Vec<Q> = Vec::with_capacity(2 * cuts.len());
     for (i, t) in cuts.iter().enumerate() {
         if i > 0 {
@@ -106,7 +104,7 @@ fn label_of(cell: &[Point], regions: &[&Polytope]) -> Vec<usize> {
 }
 
 fn mean(cell: &[Point]) -> Point {
-    let n = Q::from_integer(cell.len().into());
+    let n = Q::integer(cell.len() as i64);
     let sum = |k: usize| {
         cell.iter()
             .map(|v| v[k].clone())
@@ -149,7 +147,7 @@ pub fn plane_polyline(
             return false;
         };
         let in_y = inside_interval(&p, &q, world.workspace)
-            .is_some_and(|(lo, hi)| lo.is_zero() && hi.is_one());
+            .is_some_and(|(lo, hi)| lo.is_zero() && hi == Q::one());
         let free = world
             .obstacles
             .iter()

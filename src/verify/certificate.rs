@@ -19,14 +19,16 @@ pub enum CertificateCheck {
     Unchecked(String),
 }
 
-fn boxes_of(regions: &[crate::spec::Region]) -> Option<Vec<(&str, &BoxRegion)>> {
+fn boxes_of<'a>(
+    regions: impl Iterator<Item = &'a crate::spec::Region>,
+) -> Option<Vec<(&'a str, &'a BoxRegion)>> {
     regions
-        .iter()
         .map(|r| r.shape.as_box().map(|b| (r.name.as_str(), b)))
         .collect()
 }
 
-/// Y, the regions and the obstacles, when all are boxes.
+/// Y, the regions the formula names and the obstacles, when all are boxes
+/// (no other region can change the formula's truth).
 type BoxWorld<'a> = (
     &'a BoxRegion,
     Vec<(&'a str, &'a BoxRegion)>,
@@ -34,10 +36,11 @@ type BoxWorld<'a> = (
 );
 
 fn box_world(problem: &Problem) -> Option<BoxWorld<'_>> {
+    let atoms = problem.formula.atoms();
     Some((
         problem.workspace.as_box()?,
-        boxes_of(&problem.regions)?,
-        boxes_of(&problem.obstacles)?,
+        boxes_of(problem.regions.iter().filter(|r| atoms.contains(&r.name)))?,
+        boxes_of(problem.obstacles.iter())?,
     ))
 }
 
