@@ -48,9 +48,9 @@ pub struct TrajectoryCheck {
     /// counted from time 0).
     pub cycle_time: Option<(f64, f64)>,
     /// A lower bound on the distance from the polyline of samples to every
-    /// box obstacle (`None` without box obstacles): each segment's points lie
-    /// within half its length of an end, and distance changes no faster than
-    /// position.
+    /// obstacle (`None` without obstacles): exact per segment for boxes; for
+    /// other polytopes the distance to the farthest facet's halfspace, less
+    /// half the segment's length (each point lies within that of an end).
     #[serde(default)]
     pub clearance: Option<f64>,
     /// Each timed conjunct of the task, checked on the trajectory.
@@ -353,18 +353,27 @@ fn box_distance(y: &[f64], lo: &[f64], hi: &[f64]) -> f64 {
 /// The lower bound of [`TrajectoryCheck::clearance`].
 fn clearance(problem: &Problem, states: &[Vec<f64>]) -> Option<f64> {
     let d = problem.dims;
-    let boxes: Vec<_> = problem
-        .obstacles
-        .iter()
-        .filter_map(|o| o.shape.as_box())
-        .collect();
-    if boxes.is_empty() || states.is_empty() {
+    if problem.obstacles.is_empty() || states.is_empty() {
         return None;
     }
+    // A polytope is at least as far as its farthest facet's halfspace.
+    let polytope_distance = |y: &[f64], p: &crate::geometry::Polytope| {
+        p.h.iter()
+            .zip(&p.k)
+            .map(|(row, k)| {
+                let norm = row.iter().map(|a| a * a).sum::<f64>().sqrt();
+                (row.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() - k) / norm
+            })
+            .fold(0.0, f64::max)
+    };
     let distance = |y: &[f64]| {
-        boxes
+        problem
+            .obstacles
             .iter()
-            .map(|b| box_distance(y, &b.lo, &b.hi))
+            .map(|o| match &o.shape {
+                Shape::Box(b) => box_distance(y, &b.lo, &b.hi),
+                Shape::Polytope(p) => polytope_distance(y, p),
+            })
             .fold(f64::INFINITY, f64::min)
     };
     let ends: Vec<f64> = states.iter().map(|x| distance(&x[..d])).collect();
@@ -374,11 +383,19 @@ fn clearance(problem: &Problem, states: &[Vec<f64>]) -> Option<f64> {
         let step = euclidean(p, q);
         // The cheap Lipschitz bound first; the segment's own distance only
         // where that bound is below the lowest so far.
-        if ends[k - 1].min(ends[k]) - step / 2.0 >= lowest {
+        let lipschitz = ends[k - 1].min(ends[k]) - step / 2.0;
+        if lipschitz >= lowest {
             continue;
         }
-        for b in &boxes {
-            lowest = lowest.min(segment_box_distance(p, q, &b.lo, &b.hi));
+        for o in &problem.obstacles {
+            lowest = lowest.min(match &o.shape {
+                Shape::Box(b) => segment_box_distance(p, q, &b.lo, &b.hi),
+                // Both bounds are 1-Lipschitz: every point of the segment is
+                // within half its length of an end.
+                Shape::Polytope(poly) => {
+                    polytope_distance(p, poly).min(polytope_distance(q, poly)) - step / 2.0
+                }
+            });
         }
     }
     Some(lowest.max(0.0))
