@@ -202,6 +202,19 @@ pub struct PlaneCell {
     pub free: bool,
 }
 
+impl PlaneCell {
+    /// The largest distance between two vertices, in floating point.
+    pub fn diameter(&self) -> f64 {
+        let v: Vec<[f64; 2]> = self.vertices.iter().map(to_f64).collect();
+        v.iter()
+            .flat_map(|a| {
+                v.iter()
+                    .map(move |b| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt())
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
 /// The decomposition: cells of Y and which free cells are adjacent.
 #[derive(Clone, Debug)]
 pub struct PlaneComplex {
@@ -209,6 +222,8 @@ pub struct PlaneComplex {
     pub cells: Vec<PlaneCell>,
     /// For each cell, the free cells adjacent to it.
     pub neighbours: Vec<Vec<usize>>,
+    /// The diameter of Y, in floating point.
+    diameter: f64,
     lines: Vec<Line>,
     xs: Vec<Q>,
     slabs: Vec<Slab>,
@@ -407,6 +422,14 @@ pub fn decompose_plane(
     let mut complex = PlaneComplex {
         cells: Vec::new(),
         neighbours: Vec::new(),
+        diameter: PlaneCell {
+            vertices: y.vertices(),
+            inside: [Q::zero(), Q::zero()],
+            dimension: 2,
+            label: Vec::new(),
+            free: true,
+        }
+        .diameter(),
         lines: Vec::with_capacity(xs.len()),
         xs: Vec::new(),
         slabs: Vec::with_capacity(xs.len().saturating_sub(1)),
@@ -519,6 +542,11 @@ pub fn decompose_plane(
 }
 
 impl PlaneComplex {
+    /// The diameter of Y, in floating point.
+    pub fn diameter(&self) -> f64 {
+        self.diameter
+    }
+
     /// Number of cells.
     pub fn len(&self) -> usize {
         self.cells.len()

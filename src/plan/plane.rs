@@ -11,7 +11,7 @@
 use super::{Corridor, PlanError, Polyline, SegmentCertificate, Waypoint};
 use crate::abstraction::plane::{cell_contains, to_f64, Point, Q};
 use crate::certificate::{ExactCell, PlaneLasso};
-use crate::geometry::Polytope;
+use crate::geometry::{BoxRegion, Polytope};
 
 /// The world a plane plan is checked against.
 pub struct PlaneWorld<'a> {
@@ -117,18 +117,136 @@ fn mean(cell: &[Point]) -> Point {
 /// means, the points that cross it are tried.
 const NEAR_SHARES: [f64; 4] = [1e-2, 1e-4, 1e-6, 1e-8];
 
-/// Most waypoints one shortcut may skip.
-const MAX_SHORTCUT: usize = 16;
+/// Rounds of pulling the cells' points straight.
+const PULL_ROUNDS: usize = 12;
+
+fn midpoint(a: &[f64; 2], b: &[f64; 2]) -> [f64; 2] {
+    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
+}
+
+/// The point of the closed convex polygon (counter-clockwise, in floating
+/// point) nearest to `p`.
+fn closest_in_polygon(corners: &[[f64; 2]], p: [f64; 2]) -> [f64; 2] {
+    let n = corners.len();
+    let left_of = |a: &[f64; 2], b: &[f64; 2]| {
+        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0.0
+    };
+    if (0..n).all(|i| left_of(&corners[i], &corners[(i + 1) % n])) {
+        return p;
+    }
+    (0..n)
+        .map(|i| {
+            let (a, b) = (corners[i], corners[(i + 1) % n]);
+            let d = [b[0] - a[0], b[1] - a[1]];
+            let length = d[0] * d[0] + d[1] * d[1];
+            let t = if length > 0.0 {
+                (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / length).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            [a[0] + t * d[0], a[1] + t * d[1]]
+        })
+        .min_by(|x, y| {
+            let distance = |q: &[f64; 2]| (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2);
+            distance(x).total_cmp(&distance(y))
+        })
+        .expect("a polygon has edges")
+}
+
+/// Whether the closed triangle `a b c` misses every closed polytope: a
+/// facet with the three corners clearly outside settles one in floating
+/// point; otherwise the triangle is clipped by the polytope's rows in exact
+/// arithmetic and must come out empty.
+pub fn triangle_misses(corners: [&[f64]; 3], obstacles: &[Polytope]) -> bool {
+    let exact: Option<Vec<Point>> = corners.iter().map(|y| point_of(y)).collect();
+    let Some(triangle) = exact else {
+        return false;
+    };
+    obstacles.iter().all(|o| {
+        let clearly_outside = o.h.iter().zip(&o.k).any(|(row, k)| {
+            let scale = row.iter().map(|a| a.abs()).sum::<f64>() * 1e3 + k.abs();
+            corners
+                .iter()
+                .all(|y| row[0] * y[0] + row[1] * y[1] - k > 1e-12 * scale)
+        });
+        clearly_outside || clip_empty(&triangle, o) == Some(true)
+    })
+}
+
+/// Whether nothing of the closed convex hull of `points` (in order) lies in
+/// the closed polytope; `None` when a number cannot be read.
+fn clip_empty(points: &[Point], poly: &Polytope) -> Option<bool> {
+    let mut part: Vec<Point> = points.to_vec();
+    for (row, &k) in poly.h.iter().zip(&poly.k) {
+        let a = [exact(row[0])?, exact(row[1])?];
+        let k = exact(k)?;
+        let excess = |y: &Point| &a[0] * &y[0] + &a[1] * &y[1] - &k;
+        let n = part.len();
+        let mut next = Vec::with_capacity(n + 1);
+        for i in 0..n {
+            let (p, q) = (&part[i], &part[(i + 1) % n]);
+            let (ep, eq) = (excess(p), excess(q));
+            if !ep.is_positive() {
+                next.push(p.clone());
+            }
+            if (ep.is_negative() && eq.is_positive()) || (ep.is_positive() && eq.is_negative()) {
+                let t = &ep / &(&ep - &eq);
+                next.push([&p[0] + &t * &(&q[0] - &p[0]), &p[1] + &t * &(&q[1] - &p[1])]);
+            }
+        }
+        if next.is_empty() {
+            return Some(true);
+        }
+        part = next;
+    }
+    Some(false)
+}
+
+/// A box around `y` inside the closed cell (so inside every region holding
+/// the cell), for a visit a blend must pass through; an empty box when none
+/// fits (the run then stops there).
+fn visit_box(cell: &[Point], y: [f64; 2]) -> BoxRegion {
+    for half in [0.5, 0.1, 1e-2, 1e-4, 1e-6] {
+        let lo = [y[0] - half, y[1] - half];
+        let hi = [y[0] + half, y[1] + half];
+        let corners = [
+            [lo[0], lo[1]],
+            [hi[0], lo[1]],
+            [hi[0], hi[1]],
+            [lo[0], hi[1]],
+        ];
+        let inside = cell.len() >= 3
+            && corners.iter().all(|c| {
+                point_of(c).is_some_and(|p| {
+                    (0..cell.len()).all(|i| {
+                        let (a, b) = (&cell[i], &cell[(i + 1) % cell.len()]);
+                        !((&b[0] - &a[0]) * (&p[1] - &a[1]) - (&b[1] - &a[1]) * (&p[0] - &a[0]))
+                            .is_negative()
+                    })
+                })
+            });
+        if inside {
+            return BoxRegion::new(lo.to_vec(), hi.to_vec());
+        }
+    }
+    BoxRegion::new(vec![1.0, 1.0], vec![0.0, 0.0])
+}
 
 /// A polyline through a plane lasso, every segment certified exactly.
 ///
 /// # Errors
 /// [`PlanError::Uncertified`] when a segment fails its check (a waypoint
 /// that cannot be placed in floating point where the word needs it).
+///
+/// With `blend` (a reach-or-recur task, which only asks that the visits be
+/// made and the obstacles avoided), the run may blend past waypoints where
+/// the corner's triangle is certified free; every waypoint in a region
+/// carries a box inside it that the blend must pass through.
 pub fn plane_polyline(
     lasso: &PlaneLasso,
     start: &[f64],
     world: &PlaneWorld,
+    blend: bool,
 ) -> Result<Polyline, PlanError> {
     let cells: Vec<Vec<Point>> = lasso
         .prefix
@@ -161,24 +279,52 @@ pub fn plane_polyline(
         in_y && free && word_along(&p, &q, world.regions) == Some(expected)
     };
     let placed = |k: usize, y: [f64; 2]| point_of(&y).is_some_and(|p| cell_contains(&cells[k], &p));
-    // Waypoints: the start for the first cell, then each cell's rounded
-    // mean where it stays in the cell. A face whose mean rounds out of it
-    // is crossed between two points of its neighbours close to that mean.
-    let mut kept: Vec<(usize, [f64; 2])> = vec![(0, [start[0], start[1]])];
+    // Each cell's point: its rounded mean, then pulled a few rounds towards
+    // the middle of its neighbours' points while it stays in the cell (read
+    // exactly). Points in consecutive cells, one in the closure of the
+    // other, are joined by a segment inside the two, so the pulled path
+    // stays certifiable; it is shorter and straighter to shortcut.
+    let approx: Vec<Vec<[f64; 2]>> = cells
+        .iter()
+        .map(|c| c.iter().map(to_f64).collect())
+        .collect();
+    let means: Vec<[f64; 2]> = cells.iter().map(|c| to_f64(&mean(c))).collect();
+    let mut points = means.clone();
+    points[0] = [start[0], start[1]];
+    for _ in 0..PULL_ROUNDS {
+        for k in 1..last {
+            if approx[k].len() < 3 {
+                continue;
+            }
+            let target = midpoint(&points[k - 1], &points[k + 1]);
+            let nearest = closest_in_polygon(&approx[k], target);
+            // A thousandth of the way back to the mean keeps it inside.
+            let candidate = [
+                nearest[0] + 1e-3 * (means[k][0] - nearest[0]),
+                nearest[1] + 1e-3 * (means[k][1] - nearest[1]),
+            ];
+            if placed(k, candidate) {
+                points[k] = candidate;
+            }
+        }
+        points[last] = points[split];
+    }
+    // Waypoints: the start for the first cell, then each cell's point where
+    // it lies in the cell. A face whose mean rounds out of it is crossed
+    // between two points of its neighbours close to that mean.
+    let mut kept: Vec<(usize, [f64; 2])> = vec![(0, points[0])];
     for k in 1..cells.len() {
-        let centre = mean(&cells[k]);
-        let rounded = to_f64(&centre);
-        if placed(k, rounded) {
-            kept.push((k, rounded));
+        if placed(k, points[k]) {
+            kept.push((k, points[k]));
             continue;
         }
         if k == split || k == last {
             // The cycle closes on this cell's waypoint.
             return Err(PlanError::Uncertified(kept.len() - 1));
         }
+        let c = points[k];
         let near = |n: usize, share: f64| {
-            let other = to_f64(&mean(&cells[n]));
-            let c = to_f64(&centre);
+            let other = points[n];
             [
                 c[0] + share * (other[0] - c[0]),
                 c[1] + share * (other[1] - c[1]),
@@ -204,23 +350,32 @@ pub fn plane_polyline(
     let shortcut = |part: &[(usize, [f64; 2])]| {
         let mut out = vec![part[0]];
         let mut a = 0;
+        // A skipped waypoint must read like one end: a visit passed between
+        // two samples would be missed by the run.
+        let fine = |a: usize, c: usize| {
+            let ends = [&labels[part[a].0], &labels[part[c].0]];
+            (a + 1..c).all(|b| ends.contains(&&labels[part[b].0]))
+                && certified(&part[a].1, &part[c].1, part[a].0, part[c].0)
+        };
         while a + 1 < part.len() {
-            let reach = part.len().min(a + 1 + MAX_SHORTCUT);
-            // A skipped waypoint must read like one end: a visit passed
-            // between two samples would be missed by the run.
-            let skippable = |b: usize, c: usize| {
-                let ends = [&labels[part[a].0], &labels[part[c].0]];
-                ends.contains(&&labels[part[b].0])
-            };
-            let b = (a + 2..reach)
-                .rev()
-                .find(|&c| {
-                    (a + 1..c).all(|b| skippable(b, c))
-                        && certified(&part[a].1, &part[c].1, part[a].0, part[c].0)
-                })
-                .unwrap_or(a + 1);
-            out.push(part[b]);
-            a = b;
+            // The longest certified jump, found by doubling and then halving
+            // (a guide: every jump taken is certified).
+            let (mut good, mut step) = (a + 1, 2);
+            while a + step < part.len() && fine(a, a + step) {
+                good = a + step;
+                step *= 2;
+            }
+            let mut bad = (a + step).min(part.len());
+            while bad - good > 1 {
+                let middle = (good + bad) / 2;
+                if fine(a, middle) {
+                    good = middle;
+                } else {
+                    bad = middle;
+                }
+            }
+            out.push(part[good]);
+            a = good;
         }
         out
     };
@@ -239,19 +394,31 @@ pub fn plane_polyline(
         }
         certificates.push(SegmentCertificate::ExactInPlane);
     }
-    let waypoint = |(_, p): &(usize, [f64; 2])| Waypoint {
-        point: p.to_vec(),
-        visit: true,
-        visit_box: None,
-    };
-    let prefix: Vec<Waypoint> = kept[..=at_split].iter().map(waypoint).collect();
-    let cycle: Vec<Waypoint> = kept[at_split + 1..].iter().map(waypoint).collect();
+    // A waypoint where a region is entered keeps a box a blend must pass
+    // through; within a region the run may blend freely.
+    let waypoints: Vec<Waypoint> = kept
+        .iter()
+        .enumerate()
+        .map(|(n, &(k, p))| {
+            let before = n.checked_sub(1).map(|m| &labels[kept[m].0]);
+            let enters = labels[k]
+                .iter()
+                .any(|r| before.is_none_or(|b| !b.contains(r)));
+            Waypoint {
+                point: p.to_vec(),
+                visit: true,
+                visit_box: (blend && enters).then(|| visit_box(&cells[k], p)),
+            }
+        })
+        .collect();
+    let cycle = waypoints[at_split + 1..].to_vec();
+    let prefix = waypoints[..=at_split].to_vec();
     Ok(Polyline {
         prefix,
         cycle,
         certificates,
         optimized: false,
-        blend: false,
+        blend,
         corridor: Corridor::default(),
     })
 }

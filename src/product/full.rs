@@ -96,8 +96,12 @@ impl Complex for PlaneComplex {
 
     fn cost(&self, c: usize) -> u64 {
         // A point where boundaries cross is passed exactly only by a sample
-        // landing on it: far dearer than an edge.
-        [100_001, 1001, 1][self.cells[c].dimension]
+        // landing on it: far dearer than an edge. Open cells cost by size
+        // too (up to 100, for the diameter of the whole decomposition), so
+        // the lasso is short in the plane and not only in cells.
+        let cell = &self.cells[c];
+        let size = (100.0 * cell.diameter() / self.diameter().max(f64::MIN_POSITIVE)).min(100.0);
+        [100_001, 1001, 1][cell.dimension] + size as u64
     }
 
     fn is_face(&self, c: usize) -> bool {
@@ -409,12 +413,26 @@ fn accepting_lasso(
         cheapest_path(product, 0, cost, |_| true, |w, _| inside(w))?
     };
     let entry = *prefix.last().expect("a path has a node");
-    // Take each mark in turn inside the component, then return to the entry.
+    // Take the nearest mark still missing, in turn, inside the component
+    // (a nearest-neighbour tour, not the marks' order), then return to the
+    // entry. Only the marks of the edge that ends each path are counted:
+    // parallel edges are different runs of the automaton on the same word.
     let mut cycle = vec![entry];
     let mut here = entry;
-    for s in 0..sets {
-        let path = cheapest_path(product, here, cost, inside, |_, marks| marks.contains(s))?;
-        here = *path.last().expect("a path has a node");
+    let mut missing: Vec<usize> = (0..sets).collect();
+    while !missing.is_empty() {
+        let takes = |marks: &Marks| missing.iter().filter(|&&s| marks.contains(s)).count();
+        let path = cheapest_path(product, here, cost, inside, |_, marks| takes(marks) > 0)?;
+        let (last, end) = (path[path.len() - 2], path[path.len() - 1]);
+        let taken = product.edges[last]
+            .iter()
+            .filter(|(w, _)| *w == end)
+            .map(|(_, marks)| marks)
+            .max_by_key(|marks| takes(marks))
+            .expect("the path ends on an edge")
+            .clone();
+        missing.retain(|&s| !taken.contains(s));
+        here = end;
         cycle.extend_from_slice(&path[1..]);
     }
     let back = cheapest_path(product, here, cost, inside, |w, _| w == entry)?;

@@ -431,11 +431,27 @@ fn synthesize_judged(
                 )
             })
             .collect();
-        // Blends keep the clearance asked for.
-        let corner_free = |a: &[f64], b: &[f64], c: &[f64]| {
-            grown
+        // Blends keep the clearance asked for: boxes grown by it, polygons
+        // with every facet moved out by it.
+        let grown_polygons: Vec<crate::geometry::Polytope> = match kind {
+            WitnessKind::Plane => problem
+                .obstacles
                 .iter()
-                .all(|o| crate::plan::triangle_misses_box(a, b, c, o))
+                .map(|o| {
+                    let mut p = o.shape.to_polytope();
+                    for (row, k) in p.h.iter().zip(p.k.iter_mut()) {
+                        *k += options.clearance * row.iter().map(|a| a * a).sum::<f64>().sqrt();
+                    }
+                    p
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        let corner_free = |a: &[f64], b: &[f64], c: &[f64]| match kind {
+            WitnessKind::Plane => crate::plan::plane::triangle_misses([a, b, c], &grown_polygons),
+            _ => grown
+                .iter()
+                .all(|o| crate::plan::triangle_misses_box(a, b, c, o)),
         };
         let blending = crate::sim::Blending {
             corner_free: &corner_free,
@@ -503,10 +519,10 @@ fn synthesize_judged(
             Moving::Blend(&blending),
             Moving::Stop,
         ];
-        // Blends and the corridor are certified against boxes only: a
-        // polygon world stops at its waypoints.
+        // The corridor is certified against boxes only: a polygon world
+        // blends where its triangles are certified, or stops.
         let first = match kind {
-            WitnessKind::Plane => all.len() - 1,
+            WitnessKind::Plane => all.len() - 2,
             _ => all
                 .iter()
                 .position(|m| m.kind() == options.motion)
@@ -601,6 +617,7 @@ fn plane_plan(
             regions: &regions,
             obstacles: &obstacles,
         },
+        crate::product::reach_task(problem).is_some(),
     )
 }
 
