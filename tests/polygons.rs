@@ -359,3 +359,35 @@ fn a_tampered_plane_witness_is_invalid() {
         CertificateCheck::Invalid(_)
     ));
 }
+
+#[test]
+fn a_start_on_a_slanted_edge_is_inside_the_closed_obstacle_and_one_ulp_off_is_free() {
+    let world = |y: &str| {
+        parse(&format!(
+            "system {{ dims 2  order 1  input box [-1, 1]^2  period 0.05 }}
+             workspace box [-10, 10]^2
+             region g = box [5, 6]^2
+             obstacle decoy = box [-9, -8]^2
+             obstacle diamond = polytope {{ [1, 1] <= 1; [-1, 1] <= 1; [1, -1] <= 1; [-1, -1] <= 1 }}
+             init [0.5, {y}]
+             spec F g"
+        ))
+    };
+    let on_edge = world("0.5");
+    let (verdict, check) = certificate_holds(&on_edge);
+    assert_eq!(
+        (verdict, &check),
+        (Verdict::Unrealizable, &CertificateCheck::Valid)
+    );
+    let (answer, _) = decide(&on_edge, &DecideOptions::default());
+    assert_eq!(
+        chainsynth::product::reason(&answer, &on_edge),
+        "the start lies inside diamond"
+    );
+    let off_edge = world("0.5000000000000001");
+    let (verdict, check) = certificate_holds(&off_edge);
+    assert_eq!(
+        (verdict, &check),
+        (Verdict::Realizable, &CertificateCheck::Valid)
+    );
+}

@@ -641,6 +641,14 @@ impl PlaneComplex {
     }
 }
 
+/// Whether the closed polygon holds the point, decided exactly; `None` when
+/// a number is not finite or the polytope is not in the plane.
+pub fn polygon_contains(p: &Polytope, y: &[f64]) -> Option<bool> {
+    let polygon = ExactPolygon::new(p)?;
+    let point = [Q::from_f64(*y.first()?)?, Q::from_f64(*y.get(1)?)?];
+    Some(polygon.contains(&point, &[y[0], y[1]]))
+}
+
 /// The height at `x` of the line through `a` and `b` (not vertical).
 fn line_height(a: &Point, b: &Point, x: &Q) -> Q {
     &a[1] + (x - &a[0]) / (&b[0] - &a[0]) * (&b[1] - &a[1])

@@ -4,7 +4,9 @@
 use std::collections::HashMap;
 
 use super::{DecideOptions, DecisionStats, Realizability, Refutation, Witness, WitnessKind};
-use crate::abstraction::plane::{decompose_plane, PlaneComplex, PlaneError, PlaneWorld};
+use crate::abstraction::plane::{
+    decompose_plane, polygon_contains, PlaneComplex, PlaneError, PlaneWorld,
+};
 use crate::abstraction::{decompose, AbstractionError, CellComplex, DecomposeOptions, Mode};
 use crate::automaton::{translate_limited, Automaton, Marks, TranslateLimits};
 use crate::certificate::{ExactCell, PlaneLasso};
@@ -277,14 +279,16 @@ pub(super) fn decide_plane(
     let start = match complex.locate(&[start[0], start[1]]) {
         Some(c) if complex.cells[c].free => c,
         Some(_) => {
-            let obstacle = problem
-                .obstacles
-                .iter()
-                .find(|o| o.shape.contains(start))
-                .or(problem.obstacles.first())
-                .map_or(String::new(), |o| o.name.clone());
+            let holds = |o: &&crate::spec::Region| {
+                polygon_contains(&o.shape.to_polytope(), start) == Some(true)
+            };
+            let Some(obstacle) = problem.obstacles.iter().find(holds) else {
+                return Ok(Realizability::Unknown(super::UnknownReason::Internal(
+                    "the start's cell is blocked but no obstacle holds the start".into(),
+                )));
+            };
             return Ok(Realizability::Unrealizable(Refutation::StartInObstacle {
-                obstacle,
+                obstacle: obstacle.name.clone(),
             }));
         }
         None => {
