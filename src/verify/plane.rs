@@ -28,7 +28,7 @@ type R = BigRational;
 type Point = [R; 2];
 
 /// Lines (pairs of lines give vertices) beyond which the arrangement is not built.
-pub const MAX_LINES: usize = 600;
+pub const MAX_LINES: usize = 400;
 
 /// A halfplane `a . y <= c` of a polytope, exactly.
 #[derive(Clone, Debug)]
@@ -338,6 +338,12 @@ fn holds_all(sides: &[Side], signs: &[i8]) -> bool {
     })
 }
 
+/// A close floating-point value (NaN when out of range).
+fn to_f64(v: &R) -> f64 {
+    use num_traits::ToPrimitive;
+    v.to_f64().unwrap_or(f64::NAN)
+}
+
 fn sign(v: &R) -> i8 {
     if v.is_positive() {
         1
@@ -381,11 +387,56 @@ pub(super) fn realizable(problem: &Problem) -> Option<bool> {
         return None;
     }
     let excess = |l: &Line, p: &Point| &l.a[0] * &p[0] + &l.a[1] * &p[1] - &l.c;
+    // The sign of a line at a point: in floating point when the value is
+    // far above its rounding error (relative 2^-50 per term), else exactly.
+    let approx: Vec<[f64; 3]> = lines
+        .iter()
+        .map(|l| [to_f64(&l.a[0]), to_f64(&l.a[1]), to_f64(&l.c)])
+        .collect();
+    let side = |k: usize, p: &Point, q: &[f64; 2]| -> i8 {
+        let [a0, a1, c] = approx[k];
+        let value = a0 * q[0] + a1 * q[1] - c;
+        let scale = (a0 * q[0]).abs() + (a1 * q[1]).abs() + c.abs();
+        if value.abs() > 1e-10 * scale {
+            if value > 0.0 {
+                1
+            } else {
+                -1
+            }
+        } else {
+            sign(&excess(&lines[k], p))
+        }
+    };
+    let signs_at = |p: &Point| -> Vec<i8> {
+        let q = [to_f64(&p[0]), to_f64(&p[1])];
+        (0..lines.len()).map(|k| side(k, p, &q)).collect()
+    };
     let in_y = |signs: &[i8]| holds_all(&workspace, signs);
     // Vertices inside Y, with the lines through each.
     let mut vertices: HashMap<Point, BTreeSet<usize>> = HashMap::new();
+    // Y's rows in floating point, to skip crossings clearly outside it.
+    let y_rows: Vec<[f64; 3]> = rows_of_shape(&problem.workspace)?
+        .iter()
+        .map(|r| [to_f64(&r.a[0]), to_f64(&r.a[1]), to_f64(&r.c)])
+        .collect();
+    let clearly_outside_y = |i: usize, j: usize| {
+        let ([g0, g1, gc], [h0, h1, hc]) = (approx[i], approx[j]);
+        let det = g0 * h1 - g1 * h0;
+        let size = (g0 * h1).abs() + (g1 * h0).abs();
+        if !(det.abs() > 1e-6 * size) {
+            return false;
+        }
+        let q = [(gc * h1 - hc * g1) / det, (g0 * hc - h0 * gc) / det];
+        y_rows.iter().any(|[a0, a1, c]| {
+            let scale = (a0 * q[0]).abs() + (a1 * q[1]).abs() + c.abs();
+            a0 * q[0] + a1 * q[1] - c > 1e-6 * scale
+        })
+    };
     for i in 0..lines.len() {
         for j in i + 1..lines.len() {
+            if clearly_outside_y(i, j) {
+                continue;
+            }
             let (g, h) = (&lines[i], &lines[j]);
             let det = &g.a[0] * &h.a[1] - &g.a[1] * &h.a[0];
             if det.is_zero() {
@@ -408,7 +459,7 @@ pub(super) fn realizable(problem: &Problem) -> Option<bool> {
         })
     };
     for (v, through) in &vertices {
-        let at: Vec<i8> = lines.iter().map(|l| sign(&excess(l, v))).collect();
+        let at: Vec<i8> = signs_at(v);
         if !in_y(&at) {
             continue;
         }
@@ -464,7 +515,7 @@ pub(super) fn realizable(problem: &Problem) -> Option<bool> {
         .map(|s| in_y(s) && !obstacles.iter().any(|o| holds_all(o, s)))
         .collect();
     let start = exact_point(problem.start())?;
-    let start_signs: Vec<i8> = lines.iter().map(|l| sign(&excess(l, &start))).collect();
+    let start_signs: Vec<i8> = signs_at(&start);
     if !in_y(&start_signs) || obstacles.iter().any(|o| holds_all(o, &start_signs)) {
         return Some(false);
     }
