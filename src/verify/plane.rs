@@ -423,7 +423,7 @@ pub(super) fn realizable(problem: &Problem) -> Option<bool> {
         let ([g0, g1, gc], [h0, h1, hc]) = (approx[i], approx[j]);
         let det = g0 * h1 - g1 * h0;
         let size = (g0 * h1).abs() + (g1 * h0).abs();
-        if !(det.abs() > 1e-6 * size) {
+        if det.abs().is_nan() || det.abs() <= 1e-6 * size {
             return false;
         }
         let q = [(gc * h1 - hc * g1) / det, (g0 * hc - h0 * gc) / det];
