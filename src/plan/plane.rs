@@ -293,7 +293,9 @@ pub fn plane_polyline(
     points[0] = [start[0], start[1]];
     for _ in 0..PULL_ROUNDS {
         for k in 1..last {
-            if approx[k].len() < 3 {
+            // Points stay; an edge's point moves along it, which rounding
+            // allows on vertical and horizontal edges only.
+            if approx[k].len() < 2 {
                 continue;
             }
             let target = midpoint(&points[k - 1], &points[k + 1]);
