@@ -32,10 +32,12 @@ fn point_of(y: &[f64]) -> Option<Point> {
 }
 
 fn read(cell: &ExactCell) -> Option<Vec<Point>> {
-    cell.vertices
+    let vertices: Vec<Point> = cell
+        .vertices
         .iter()
         .map(|[x, y]| Some([x.parse().ok()?, y.parse().ok()?]))
-        .collect()
+        .collect::<Option<_>>()?;
+    (!vertices.is_empty()).then_some(vertices)
 }
 
 /// The closed parameter interval `[t0, t1]` of `p + t (q - p)`, `t` in
