@@ -383,14 +383,38 @@ fn map(
         )))
         .map_err(drawing)?;
     if let Some(w) = run.witness() {
-        let cells: Vec<_> = w.prefix.iter().chain(&w.cycle).collect();
-        chart
-            .draw_series(cells.iter().map(|c| {
+        let series = match &w.plane {
+            // The plane's cells, closed outlines of their vertices (d = 2).
+            Some(lasso) => {
+                let read = |s: &str| s.parse::<crate::exact::Frac>().ok().map(|v| v.to_f64());
+                let outlines: Vec<Vec<(f64, f64)>> = lasso
+                    .prefix
+                    .iter()
+                    .chain(&lasso.cycle)
+                    .filter_map(|c| {
+                        let mut v: Vec<(f64, f64)> = c
+                            .vertices
+                            .iter()
+                            .map(|[x, y]| Some((read(x)?, read(y)?)))
+                            .collect::<Option<_>>()?;
+                        v.push(*v.first()?);
+                        Some(v)
+                    })
+                    .collect();
+                chart.draw_series(
+                    outlines
+                        .into_iter()
+                        .map(|v| PathElement::new(v, CELL.stroke_width(1))),
+                )
+            }
+            None => chart.draw_series(w.prefix.iter().chain(&w.cycle).map(|c| {
                 Rectangle::new(
                     [(c.lo[i], c.lo[j]), (c.hi[i], c.hi[j])],
                     CELL.stroke_width(1),
                 )
-            }))
+            })),
+        };
+        series
             .map_err(drawing)?
             .label("cells of the witness")
             .legend(|(x, y)| Rectangle::new([(x, y - 4), (x + 14, y + 4)], CELL.stroke_width(1)));
