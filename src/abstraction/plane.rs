@@ -54,14 +54,21 @@ impl Halfplane {
 
     /// The sign of `a . p - c`, screened in floating point first.
     fn side(&self, p: &Point, approx: &[f64; 2]) -> Ordering {
+        self.side_lazily(approx, &|| p.clone())
+    }
+
+    /// [`Halfplane::side`] for a point made exactly only when the screen
+    /// cannot settle it (`approx` within a few units in the last place).
+    fn side_lazily(&self, approx: &[f64; 2], exact: &dyn Fn() -> Point) -> Ordering {
         let [a0, a1, c] = self.approx;
         let value = a0 * approx[0] + a1 * approx[1] - c;
         let scale = (a0 * approx[0]).abs() + (a1 * approx[1]).abs() + c.abs();
-        // Rounding of the point (relative 2^-53 per coordinate) and of the
+        // Rounding of the point (relative 2^-50 per coordinate) and of the
         // three operations stays far below this.
         if value.abs() > 1e-12 * scale {
             return value.partial_cmp(&0.0).expect("finite");
         }
+        let p = exact();
         (&self.a[0] * &p[0] + &self.a[1] * &p[1]).cmp(&self.c)
     }
 }
@@ -89,6 +96,12 @@ impl ExactPolygon {
         self.rows
             .iter()
             .all(|h| h.side(p, approx) != Ordering::Greater)
+    }
+
+    fn contains_lazily(&self, approx: &[f64; 2], exact: &dyn Fn() -> Point) -> bool {
+        self.rows
+            .iter()
+            .all(|h| h.side_lazily(approx, exact) != Ordering::Greater)
     }
 
     /// A row whose line holds both points (every edge of the polygon lies on one).
@@ -192,8 +205,6 @@ fn convex_hull(mut points: Vec<Point>) -> Vec<Point> {
 pub struct PlaneCell {
     /// Vertices in counter-clockwise order (two for a piece of a line, one for a point).
     pub vertices: Vec<Point>,
-    /// A point of the cell.
-    pub inside: Point,
     /// 0, 1 or 2.
     pub dimension: usize,
     /// Indices of the regions that contain it.
@@ -240,8 +251,9 @@ struct Line {
 /// The edges spanning one open slab, from the bottom up, and its cells.
 #[derive(Clone, Debug)]
 struct Slab {
-    /// Per edge position: its segment.
-    edges: Vec<usize>,
+    /// Per edge position: the indices of its heights on the left and the
+    /// right line.
+    ends: Vec<(usize, usize)>,
     /// Cell ids: edge, trapezoid, edge, ...
     cells: Vec<usize>,
 }
@@ -424,7 +436,6 @@ pub fn decompose_plane(
         neighbours: Vec::new(),
         diameter: PlaneCell {
             vertices: y.vertices(),
-            inside: [Q::zero(), Q::zero()],
             dimension: 2,
             label: Vec::new(),
             free: true,
@@ -434,29 +445,37 @@ pub fn decompose_plane(
         xs: Vec::new(),
         slabs: Vec::with_capacity(xs.len().saturating_sub(1)),
     };
-    let add = |complex: &mut PlaneComplex,
-               vertices: Vec<Point>,
-               inside: Point|
-     -> Result<usize, PlaneError> {
+    // A cell's label is read at the mean of its vertices (inside it: its
+    // vertices are one point, two ends, or three or four corners of a
+    // convex polygon), made exactly only where the screen needs it.
+    let add = |complex: &mut PlaneComplex, vertices: Vec<Point>| -> Result<usize, PlaneError> {
         if complex.cells.len() >= max_cells {
             return Err(AbstractionError::TooManyCells(max_cells).into());
         }
-        let approx = to_f64(&inside);
+        let corners: Vec<[f64; 2]> = vertices.iter().map(to_f64).collect();
+        let n = corners.len() as f64;
+        let approx = [
+            corners.iter().map(|c| c[0]).sum::<f64>() / n,
+            corners.iter().map(|c| c[1]).sum::<f64>() / n,
+        ];
+        let exact = || mean_point(&vertices);
         let label = (0..regions.len())
-            .filter(|&r| regions[r].contains(&inside, &approx))
+            .filter(|&r| regions[r].contains_lazily(&approx, &exact))
             .collect();
-        let free = !obstacles.iter().any(|o| o.contains(&inside, &approx));
+        let free = !obstacles.iter().any(|o| o.contains_lazily(&approx, &exact));
         let dimension = vertices.len().min(3) - 1;
         complex.cells.push(PlaneCell {
             vertices,
-            inside,
             dimension,
             label,
             free,
         });
         Ok(complex.cells.len() - 1)
     };
-    let two = Q::integer(2);
+    // Per non-vertical segment, the index of its height in each line it
+    // spans (from its first): slabs order their edges by these, exactly and
+    // without arithmetic, since edges do not cross inside a slab.
+    let mut heights_of: Vec<Vec<usize>> = segments.iter().map(|_| Vec::new()).collect();
     for (i, x) in xs.iter().enumerate() {
         if let Some(limit) = late() {
             return Err(limit.into());
@@ -466,27 +485,30 @@ pub fn decompose_plane(
             .filter(|p| p[0] == *x)
             .map(|p| p[1].clone())
             .collect();
-        for (s, &(lo, hi)) in segments.iter().zip(&spans) {
+        let mut spanning: Vec<(usize, Q)> = Vec::new();
+        for (k, (s, &(lo, hi))) in segments.iter().zip(&spans).enumerate() {
             if lo <= i && i <= hi {
                 if s.vertical() {
                     heights.extend([s.lo[1].clone(), s.hi[1].clone()]);
                 } else {
-                    heights.push(s.height_at(x));
+                    spanning.push((k, s.height_at(x)));
                 }
             }
         }
+        heights.extend(spanning.iter().map(|(_, h)| h.clone()));
         heights.sort();
         heights.dedup();
+        for (k, h) in spanning {
+            heights_of[k].push(heights.binary_search(&h).expect("every height is kept"));
+        }
         let mut cells = Vec::with_capacity(2 * heights.len());
         for (k, h) in heights.iter().enumerate() {
             if k > 0 {
                 let below = &heights[k - 1];
-                let middle = (below + h) / &two;
                 let ends = vec![[x.clone(), below.clone()], [x.clone(), h.clone()]];
-                cells.push(add(&mut complex, ends, [x.clone(), middle])?);
+                cells.push(add(&mut complex, ends)?);
             }
-            let p = [x.clone(), h.clone()];
-            cells.push(add(&mut complex, vec![p.clone()], p)?);
+            cells.push(add(&mut complex, vec![[x.clone(), h.clone()]])?);
         }
         complex.lines.push(Line { heights, cells });
     }
@@ -494,50 +516,43 @@ pub fn decompose_plane(
         if let Some(limit) = late() {
             return Err(limit.into());
         }
-        let (left, right) = (&xs[i], &xs[i + 1]);
-        let middle_x = (left + right) / &two;
-        let mut edges: Vec<(Q, usize)> = (0..segments.len())
+        // Each spanning edge by the heights where it meets the two lines.
+        let mut ends: Vec<(usize, usize)> = (0..segments.len())
             .filter(|&s| spans[s].0 <= i && spans[s].1 > i)
-            .map(|s| (segments[s].height_at(&middle_x), s))
+            .map(|s| {
+                let from = spans[s].0;
+                (heights_of[s][i - from], heights_of[s][i + 1 - from])
+            })
             .collect();
-        edges.sort_by(|a, b| a.0.cmp(&b.0));
+        ends.sort_unstable();
         // Edges on one line within the slab are one position.
-        edges.dedup_by(|a, b| a.0 == b.0);
-        let mut cells = Vec::with_capacity(2 * edges.len());
-        for (k, (height, s)) in edges.iter().enumerate() {
-            let seg = &segments[*s];
-            let ends = |s: &Segment| {
-                [
-                    [left.clone(), s.height_at(left)],
-                    [right.clone(), s.height_at(right)],
-                ]
-            };
+        ends.dedup();
+        let (left, right) = (&complex.lines[i], &complex.lines[i + 1]);
+        let corner = |(l, r): (usize, usize)| {
+            [
+                [xs[i].clone(), left.heights[l].clone()],
+                [xs[i + 1].clone(), right.heights[r].clone()],
+            ]
+        };
+        let pieces: Vec<[Point; 2]> = ends.iter().map(|&e| corner(e)).collect();
+        let mut cells = Vec::with_capacity(2 * ends.len());
+        for (k, edge) in pieces.iter().enumerate() {
             if k > 0 {
-                let below = &segments[edges[k - 1].1];
-                let [bl, br] = ends(below);
-                let [tl, tr] = ends(seg);
-                let mut corners = vec![bl, br];
-                corners.extend([tr, tl]);
+                let [bl, br] = pieces[k - 1].clone();
+                let [tl, tr] = edge.clone();
+                let mut corners = vec![bl, br, tr, tl];
                 corners.dedup();
                 if corners.first() == corners.last() {
                     corners.pop();
                 }
-                let middle = (&edges[k - 1].0 + height) / &two;
-                cells.push(add(&mut complex, corners, [middle_x.clone(), middle])?);
+                cells.push(add(&mut complex, corners)?);
             }
-            cells.push(add(
-                &mut complex,
-                ends(seg).to_vec(),
-                [middle_x.clone(), height.clone()],
-            )?);
+            cells.push(add(&mut complex, edge.to_vec())?);
         }
-        complex.slabs.push(Slab {
-            edges: edges.into_iter().map(|(_, s)| s).collect(),
-            cells,
-        });
+        complex.slabs.push(Slab { ends, cells });
     }
     complex.xs = xs;
-    complex.link(&segments);
+    complex.link();
     Ok(complex)
 }
 
@@ -558,7 +573,7 @@ impl PlaneComplex {
     }
 
     /// Records adjacency: each cell with the cells in its closure.
-    fn link(&mut self, segments: &[Segment]) {
+    fn link(&mut self) {
         let mut pairs: Vec<(usize, usize)> = Vec::new();
         for line in &self.lines {
             for k in (1..line.cells.len()).step_by(2) {
@@ -568,24 +583,9 @@ impl PlaneComplex {
         }
         for (i, slab) in self.slabs.iter().enumerate() {
             let (left, right) = (&self.lines[i], &self.lines[i + 1]);
-            let (xl, xr) = (&self.xs[i], &self.xs[i + 1]);
-            // Position in a line's cells of the point at a height.
-            let at = |line: &Line, h: &Q| {
-                2 * line
-                    .heights
-                    .binary_search(h)
-                    .expect("an edge meets the line")
-            };
-            let ends: Vec<(usize, usize)> = slab
-                .edges
-                .iter()
-                .map(|&s| {
-                    (
-                        at(left, &segments[s].height_at(xl)),
-                        at(right, &segments[s].height_at(xr)),
-                    )
-                })
-                .collect();
+            // Positions in the lines' cells of the points at the edges' ends.
+            let ends: Vec<(usize, usize)> =
+                slab.ends.iter().map(|&(l, r)| (2 * l, 2 * r)).collect();
             for (k, &(l, r)) in ends.iter().enumerate() {
                 let edge = slab.cells[2 * k];
                 pairs.push((edge, left.cells[l]));
@@ -647,6 +647,18 @@ pub fn polygon_contains(p: &Polytope, y: &[f64]) -> Option<bool> {
     let polygon = ExactPolygon::new(p)?;
     let point = [Q::from_f64(*y.first()?)?, Q::from_f64(*y.get(1)?)?];
     Some(polygon.contains(&point, &[y[0], y[1]]))
+}
+
+/// The mean of some points.
+fn mean_point(points: &[Point]) -> Point {
+    let n = Q::integer(points.len() as i64);
+    let sum = |k: usize| {
+        points
+            .iter()
+            .skip(1)
+            .fold(points[0][k].clone(), |s, p| &s + &p[k])
+    };
+    [sum(0) / &n, sum(1) / &n]
 }
 
 /// The height at `x` of the line through `a` and `b` (not vertical).
@@ -714,7 +726,10 @@ mod tests {
         // and one slab of 2 edges and 1 trapezoid.
         assert_eq!(c.len(), 9);
         for cell in &c.cells {
-            assert!(cell_contains(&cell.vertices, &cell.inside), "{cell:?}");
+            assert!(
+                cell_contains(&cell.vertices, &mean_point(&cell.vertices)),
+                "{cell:?}"
+            );
             assert!(cell.free);
         }
         let middle = c.locate(&[0.5, 0.5]).unwrap();
