@@ -42,6 +42,16 @@ def test_timed_tasks_are_decided_with_their_proofs():
     assert deadlines and all(d["holds"] for d in deadlines)
 
 
+def test_polygon_worlds_are_decided_and_run():
+    touching = cs.check(cs.load(ROOT / "specs" / "rotated-walls.spec"))
+    assert touching.verdict == "UNREALIZABLE"
+    gap = cs.load(ROOT / "specs" / "rotated-gap.spec")
+    answer = cs.check(gap)
+    assert answer.verdict == "REALIZABLE"
+    assert answer.certificate["witness"]["kind"] == "plane"
+    assert cs.synth(gap).verified
+
+
 def test_json_instances_load():
     p = cs.load(INSTANCE)
     assert "goal_0" in p.spec
