@@ -391,3 +391,41 @@ fn a_start_on_a_slanted_edge_is_inside_the_closed_obstacle_and_one_ulp_off_is_fr
         (Verdict::Realizable, &CertificateCheck::Valid)
     );
 }
+
+#[test]
+fn a_diamond_workspace_with_a_point_goal_and_an_empty_obstacle() {
+    // Y is a square turned by 45 degrees; `p` is the single point (3, 2);
+    // `empty` has no point at all and `outside` lies beyond Y.
+    let p = parse(
+        "system { dims 2  order 1  input box [-1, 1]^2  period 0.05 }
+         workspace polytope { [1, 1] <= 10; [-1, 1] <= 10; [1, -1] <= 10; [-1, -1] <= 10 }
+         region p = polytope { [1, 0] <= 3; [-1, 0] <= -3; [0, 1] <= 2; [0, -1] <= -2; [1, 1] <= 5 }
+         region half = polytope { [1, 1] <= -5; [1, 0] <= 100; [0, 1] <= 100 }
+         obstacle tri = polytope { [1, 0] <= 2; [0, 1] <= 2; [-1, -1] <= -3 }
+         obstacle empty = polytope { [1, 0] <= 0; [-1, 0] <= -1; [0, 1] <= 1 }
+         obstacle outside = polytope { [1, 0] <= 30; [-1, 0] <= -20; [0, 1] <= 1; [0, -1] <= 1 }
+         init [0, 0]
+         spec G F p & G F half",
+    );
+    let (verdict, check) = certificate_holds(&p);
+    assert_eq!(
+        (verdict, &check),
+        (Verdict::Realizable, &CertificateCheck::Valid)
+    );
+    let run = synthesize(&p, &SynthOptions::default());
+    assert!(run.verified(), "{:?}", run.failure);
+    // The point goal moved into the triangle cannot be visited.
+    let covered = parse(
+        "system { dims 2  order 1  input box [-1, 1]^2  period 0.05 }
+         workspace polytope { [1, 1] <= 10; [-1, 1] <= 10; [1, -1] <= 10; [-1, -1] <= 10 }
+         region p = polytope { [1, 0] <= 1.5; [-1, 0] <= -1.5; [0, 1] <= 1.5; [0, -1] <= -1.5 }
+         obstacle tri = polytope { [1, 0] <= 2; [0, 1] <= 2; [-1, -1] <= -3 }
+         init [0, 0]
+         spec F p",
+    );
+    let (verdict, check) = certificate_holds(&covered);
+    assert_eq!(
+        (verdict, &check),
+        (Verdict::Unrealizable, &CertificateCheck::Valid)
+    );
+}
