@@ -180,14 +180,12 @@ fn convex_hull(mut points: Vec<Point>) -> Vec<Point> {
         return points;
     }
     let mut hull: Vec<Point> = Vec::with_capacity(2 * points.len());
+    // The lower chain left to right, then the upper one right to left.
+    let n = points.len();
     for pass in 0..2 {
         let floor = hull.len();
-        let ordered: Box<dyn Iterator<Item = &Point>> = if pass == 0 {
-            Box::new(points.iter())
-        } else {
-            Box::new(points.iter().rev())
-        };
-        for p in ordered {
+        for k in 0..n {
+            let p = &points[if pass == 0 { k } else { n - 1 - k }];
             while hull.len() >= floor + 2
                 && !cross(&hull[hull.len() - 2], &hull[hull.len() - 1], p).is_positive()
             {
@@ -216,14 +214,19 @@ pub struct PlaneCell {
 impl PlaneCell {
     /// The largest distance between two vertices, in floating point.
     pub fn diameter(&self) -> f64 {
-        let v: Vec<[f64; 2]> = self.vertices.iter().map(to_f64).collect();
-        v.iter()
-            .flat_map(|a| {
-                v.iter()
-                    .map(move |b| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt())
-            })
-            .fold(0.0, f64::max)
+        diameter(&self.vertices)
     }
+}
+
+/// The largest distance between two of the points, in floating point.
+fn diameter(points: &[Point]) -> f64 {
+    let v: Vec<[f64; 2]> = points.iter().map(to_f64).collect();
+    v.iter()
+        .flat_map(|a| {
+            v.iter()
+                .map(move |b| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt())
+        })
+        .fold(0.0, f64::max)
 }
 
 /// The decomposition: cells of Y and which free cells are adjacent.
@@ -434,13 +437,7 @@ pub fn decompose_plane(
     let mut complex = PlaneComplex {
         cells: Vec::new(),
         neighbours: Vec::new(),
-        diameter: PlaneCell {
-            vertices: y.vertices(),
-            dimension: 2,
-            label: Vec::new(),
-            free: true,
-        }
-        .diameter(),
+        diameter: diameter(&y.vertices()),
         lines: Vec::with_capacity(xs.len()),
         xs: Vec::new(),
         slabs: Vec::with_capacity(xs.len().saturating_sub(1)),
