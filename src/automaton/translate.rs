@@ -258,6 +258,9 @@ fn product(a: &[Term], b: &[Term], budget: &Budget) -> Vec<Term> {
 
 struct Translator {
     nodes: Vec<Node>,
+    /// Per node, the propositions it mentions (bit p mod 64): implication
+    /// between nodes that share none is never derived, so it is not tried.
+    mentions: Vec<u64>,
     index: HashMap<Node, Id>,
     expansions: HashMap<Id, Rc<Vec<Term>>>,
     normalized: HashMap<Vec<Id>, Option<Vec<Id>>>,
@@ -268,6 +271,7 @@ impl Translator {
     fn new() -> Translator {
         let mut t = Translator {
             nodes: Vec::new(),
+            mentions: Vec::new(),
             index: HashMap::new(),
             expansions: HashMap::new(),
             normalized: HashMap::new(),
@@ -283,6 +287,18 @@ impl Translator {
             return id;
         }
         let id = self.nodes.len() as Id;
+        let of = |k: &Id| self.mentions[*k as usize];
+        let mentions = match &node {
+            Node::True | Node::False => 0,
+            Node::Literal(p, _) => 1u64 << (p % 64),
+            Node::And(parts) | Node::Or(parts) => parts.iter().map(of).fold(0, |a, b| a | b),
+            Node::Until(a, b)
+            | Node::Release(a, b)
+            | Node::WeakUntil(a, b)
+            | Node::StrongRelease(a, b) => of(a) | of(b),
+            Node::Globally(a) | Node::Finally(a) => of(a),
+        };
+        self.mentions.push(mentions);
         self.nodes.push(node.clone());
         self.index.insert(node, id);
         id
@@ -366,6 +382,12 @@ impl Translator {
         use Node::*;
         if g == f || f == TRUE || g == FALSE {
             return true;
+        }
+        // Every rule below ends in `x == y`, `TRUE` or `FALSE` on parts:
+        // two nodes that mention disjoint propositions never get there
+        // unless one side is constant, which is handled above.
+        if self.mentions[g as usize] & self.mentions[f as usize] == 0 {
+            return false;
         }
         let (gn, fnode) = (&self.nodes[g as usize], &self.nodes[f as usize]);
         match (gn, fnode) {
