@@ -646,8 +646,8 @@ pub fn polygon_contains(p: &Polytope, y: &[f64]) -> Option<bool> {
     Some(polygon.contains(&point, &[y[0], y[1]]))
 }
 
-/// The mean of some points.
-fn mean_point(points: &[Point]) -> Point {
+/// The mean of some points (at least one).
+pub fn mean_point(points: &[Point]) -> Point {
     let n = Q::integer(points.len() as i64);
     let sum = |k: usize| {
         points

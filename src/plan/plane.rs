@@ -2,26 +2,20 @@
 //! certificates for the segments between them.
 //!
 //! Each cell gets the mean of its vertices, rounded to floating point, as its
-//! waypoint when the rounded point still lies in the cell (read exactly); a
-//! face whose point rounds out of it (a slanted edge, say) is passed through
-//! without one. Every segment is then read as exact rationals: it must stay
-//! in Y, miss every closed obstacle, and see the regions in the order of the
-//! cells it stands for (up to repetition), so the run's word is the lasso's.
+//! waypoint when the rounded point still lies in the cell (read exactly),
+//! then pulled straight within the cell; a face whose point rounds out of it
+//! (a slanted edge, say) is crossed between points of its neighbours. Every
+//! segment is then read as exact rationals: it must stay in Y, miss every
+//! closed obstacle, and see the regions in the order of the cells it stands
+//! for (up to repetition), so the run's word is the lasso's. Shortcuts are
+//! taken where the longer segment passes the same check; blends past a
+//! corner, for reach-or-recur tasks, where its triangle misses the obstacles.
 
 use super::{Corridor, PlanError, Polyline, SegmentCertificate, Waypoint};
-use crate::abstraction::plane::{cell_contains, to_f64, Point, Q};
+pub use crate::abstraction::plane::PlaneWorld;
+use crate::abstraction::plane::{cell_contains, mean_point as mean, to_f64, Point, Q};
 use crate::certificate::{ExactCell, PlaneLasso};
 use crate::geometry::{BoxRegion, Polytope};
-
-/// The world a plane plan is checked against.
-pub struct PlaneWorld<'a> {
-    /// Y.
-    pub workspace: &'a Polytope,
-    /// The regions the formula names.
-    pub regions: &'a [&'a Polytope],
-    /// Obstacles.
-    pub obstacles: &'a [&'a Polytope],
-}
 
 fn exact(x: f64) -> Option<Q> {
     Q::from_f64(x)
@@ -103,16 +97,6 @@ fn label_of(cell: &[Point], regions: &[&Polytope]) -> Vec<usize> {
     (0..regions.len())
         .filter(|&r| inside_interval(&mean, &mean, regions[r]).is_some())
         .collect()
-}
-
-fn mean(cell: &[Point]) -> Point {
-    let n = Q::integer(cell.len() as i64);
-    let sum = |k: usize| {
-        cell.iter()
-            .map(|v| v[k].clone())
-            .fold(Q::zero(), |s, v| s + v)
-    };
-    [sum(0) / &n, sum(1) / &n]
 }
 
 /// How far from a face's mean, as shares of the way to its neighbours'
