@@ -22,8 +22,9 @@ if [ -z "$(ls corpus/ltl_parser)" ]; then
     while IFS= read -r line; do n=$((n + 1)); printf '%s' "$line" > "corpus/ltl_parser/dac-$n"; done < "$root"/tests/data/ltl/dac-patterns-no-next.txt
 fi
 seed run_report "$root"/tests/bad_input/run-*.json
+seed certificate
 status=0
-for target in spec_parser ltl_parser json_instance run_report; do
+for target in spec_parser ltl_parser json_instance run_report certificate; do
     echo "== $target ($seconds s)"
     # A crash in one target does not stop the others; it is reported at the end.
     if ! cargo fuzz run "$target" "corpus/$target" -- -max_total_time="$seconds" -max_len=65536 > "fuzz-$target.log" 2>&1; then
