@@ -32,6 +32,27 @@ pub struct Witness {
 }
 
 impl Witness {
+    /// A point of each cell of the lasso, in floating point (a box's
+    /// centre, a plane cell's vertex mean), prefix first.
+    pub fn cell_points(&self) -> Vec<Vec<f64>> {
+        let boxes = self.prefix.iter().chain(&self.cycle).map(Cell::center);
+        let plane = self
+            .plane
+            .iter()
+            .flat_map(|p| p.prefix.iter().chain(&p.cycle))
+            .map(|c| {
+                let read = |s: &str| {
+                    s.parse::<crate::exact::Frac>()
+                        .map_or(f64::NAN, |v| v.to_f64())
+                };
+                let n = c.vertices.len().max(1) as f64;
+                (0..2)
+                    .map(|k| c.vertices.iter().map(|v| read(&v[k])).sum::<f64>() / n)
+                    .collect()
+            });
+        boxes.chain(plane).collect()
+    }
+
     /// Cells in the lasso (prefix and cycle).
     pub fn cell_count(&self) -> usize {
         self.prefix.len()

@@ -470,10 +470,14 @@ pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
     match verdict {
         Realizability::Realizable(w) => {
             let atoms = problem.formula.atoms();
+            // The formula's regions the lasso passes through: for a visits
+            // witness all of them (its goals), else those holding some cell.
+            let points = w.cell_points();
             let visited: Vec<String> = problem
                 .regions
                 .iter()
                 .filter(|r| atoms.contains(&r.name))
+                .filter(|r| w.kind == WitnessKind::Visits || points.iter().any(|y| r.shape.contains(y)))
                 .map(|r| r.name.clone())
                 .collect();
             if visited.is_empty() {
