@@ -276,31 +276,27 @@ fn touching_wall_pieces_block_and_a_gap_of_a_hundredth_lets_through() {
 #[test]
 fn a_zero_width_goal_on_a_slanted_seam_is_decided_and_a_start_on_an_edge_is_free() {
     // Two triangles share the diagonal of the square [0, 4]^2; the goal is a
-    // segment lying on the seam, so it lies in both closed obstacles.
-    let p = parse(
-        "system { dims 2  order 1  input box [-1, 1]^2  period 0.05 }
-         workspace box [-10, 10]^2
-         region seam = polytope { [1, -1] <= 0; [-1, 1] <= 0; [1, 0] <= 3; [-1, 0] <= -1 }
-         obstacle lower = polytope { [-1, 1] <= 0; [0, -1] <= 0; [1, 0] <= 4 }
-         obstacle upper = polytope { [1, -1] <= 0; [-1, 0] <= 0; [0, 1] <= 4 }
-         init [-10, 0]
-         spec F seam",
-    );
-    let (verdict, check) = certificate_holds(&p);
+    // piece of the diagonal from x = lo to x = hi, and the start lies on Y's edge.
+    let between_triangles = |lo: f64, hi: f64| {
+        parse(&format!(
+            "system {{ dims 2  order 1  input box [-1, 1]^2  period 0.05 }}
+             workspace box [-10, 10]^2
+             region goal = polytope {{ [1, -1] <= 0; [-1, 1] <= 0; [1, 0] <= {hi}; [-1, 0] <= {} }}
+             obstacle lower = polytope {{ [-1, 1] <= 0; [0, -1] <= 0; [1, 0] <= 4 }}
+             obstacle upper = polytope {{ [1, -1] <= 0; [-1, 0] <= 0; [0, 1] <= 4 }}
+             init [-10, 0]
+             spec F goal",
+            -lo
+        ))
+    };
+    // On the seam, so inside both closed obstacles.
+    let (verdict, check) = certificate_holds(&between_triangles(1.0, 3.0));
     assert_eq!(
         (verdict, &check),
         (Verdict::Unrealizable, &CertificateCheck::Valid)
     );
-    // The same goal beside the seam's end, touching the obstacles' corner only.
-    let p = parse(
-        "system { dims 2  order 1  input box [-1, 1]^2  period 0.05 }
-         workspace box [-10, 10]^2
-         region tip = polytope { [1, -1] <= 0; [-1, 1] <= 0; [1, 0] <= 6; [-1, 0] <= -4 }
-         obstacle lower = polytope { [-1, 1] <= 0; [0, -1] <= 0; [1, 0] <= 4 }
-         obstacle upper = polytope { [1, -1] <= 0; [-1, 0] <= 0; [0, 1] <= 4 }
-         init [-10, 0]
-         spec F tip",
-    );
+    // Beyond the seam's end, touching the obstacles' corner only.
+    let p = between_triangles(4.0, 6.0);
     let (verdict, check) = certificate_holds(&p);
     assert_eq!(
         (verdict, &check),

@@ -273,22 +273,26 @@ mod tests {
         }
     }
 
+    /// A state-based automaton over `a` from state 0, states 1 and 2 accepting.
+    fn over_a(edges: Vec<Vec<Edge>>) -> Automaton {
+        Automaton {
+            propositions: vec!["a".into()],
+            initial: 0,
+            edges,
+            acceptance_sets: 0,
+            accepting_states: Some(vec![false, true, true]),
+        }
+    }
+
     #[test]
     fn states_that_simulate_each_other_are_merged() {
         // 0 -a-> 1, 0 -a-> 2; 1 and 2 both accept and loop on true: one state.
         let a = Cube::literal(0, true);
-        let b = Automaton {
-            propositions: vec!["a".into()],
-            initial: 0,
-            edges: vec![
-                vec![edge(a.clone(), 1), edge(a, 2)],
-                vec![edge(Cube::top(), 1)],
-                vec![edge(Cube::top(), 2)],
-            ],
-            acceptance_sets: 0,
-            accepting_states: Some(vec![false, true, true]),
-        };
-        let r = reduce(b);
+        let r = reduce(over_a(vec![
+            vec![edge(a.clone(), 1), edge(a, 2)],
+            vec![edge(Cube::top(), 1)],
+            vec![edge(Cube::top(), 2)],
+        ]));
         assert_eq!(r.state_count(), 2);
         assert_eq!(r.edge_count(), 2);
     }
@@ -298,18 +302,11 @@ mod tests {
         // From 0, `a` leads to 1 (accepting, loops on a) and `true` to 2
         // (accepting, loops on true): 2 simulates 1, so the edge to 1 goes.
         let a = Cube::literal(0, true);
-        let b = Automaton {
-            propositions: vec!["a".into()],
-            initial: 0,
-            edges: vec![
-                vec![edge(a.clone(), 1), edge(Cube::top(), 2)],
-                vec![edge(a, 1)],
-                vec![edge(Cube::top(), 2)],
-            ],
-            acceptance_sets: 0,
-            accepting_states: Some(vec![false, true, true]),
-        };
-        let r = reduce(b);
+        let r = reduce(over_a(vec![
+            vec![edge(a.clone(), 1), edge(Cube::top(), 2)],
+            vec![edge(a, 1)],
+            vec![edge(Cube::top(), 2)],
+        ]));
         assert_eq!(r.state_count(), 2, "{r:?}");
     }
 }
