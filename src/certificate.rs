@@ -32,6 +32,28 @@ pub struct Witness {
 }
 
 impl Witness {
+    /// A lasso of box cells, each inside or outside every region.
+    pub fn of_cells(prefix: Vec<Cell>, cycle: Vec<Cell>) -> Witness {
+        Witness {
+            kind: WitnessKind::Cells,
+            prefix,
+            cycle,
+            visits: Vec::new(),
+            plane: None,
+        }
+    }
+
+    /// A lasso of plane cells with exact vertices.
+    pub fn of_plane(prefix: Vec<ExactCell>, cycle: Vec<ExactCell>) -> Witness {
+        Witness {
+            kind: WitnessKind::Plane,
+            prefix: Vec::new(),
+            cycle: Vec::new(),
+            visits: Vec::new(),
+            plane: Some(Box::new(PlaneLasso { prefix, cycle })),
+        }
+    }
+
     /// A point of each cell of the lasso, in floating point (a box's
     /// centre, a plane cell's vertex mean), prefix first.
     pub fn cell_points(&self) -> Vec<Vec<f64>> {

@@ -331,13 +331,35 @@ fn crossing(s: &Segment, t: &Segment) -> Option<Point> {
 }
 
 /// A world in the plane: Y, the labelling regions and the obstacles, as polytopes.
-pub struct PlaneWorld<'a> {
+pub struct PlaneWorld {
     /// Y.
-    pub workspace: &'a Polytope,
-    /// Regions, labelled by index.
-    pub regions: &'a [&'a Polytope],
+    pub workspace: Polytope,
+    /// Regions with their names, labelled by index.
+    pub regions: Vec<(String, Polytope)>,
     /// Obstacles.
-    pub obstacles: &'a [&'a Polytope],
+    pub obstacles: Vec<Polytope>,
+}
+
+impl PlaneWorld {
+    /// The world of a problem: Y, the regions its formula names (the only
+    /// ones that can change its truth), in declaration order, and every obstacle.
+    pub fn of(problem: &crate::spec::Problem) -> PlaneWorld {
+        let atoms = problem.formula.atoms();
+        PlaneWorld {
+            workspace: problem.workspace.to_polytope(),
+            regions: problem
+                .regions
+                .iter()
+                .filter(|r| atoms.contains(&r.name))
+                .map(|r| (r.name.clone(), r.shape.to_polytope()))
+                .collect(),
+            obstacles: problem
+                .obstacles
+                .iter()
+                .map(|o| o.shape.to_polytope())
+                .collect(),
+        }
+    }
 }
 
 /// Decomposes Y among the regions and obstacles.
@@ -361,7 +383,7 @@ pub fn decompose_plane(
             )
         })
     };
-    let y = exact(world.workspace)?;
+    let y = exact(&world.workspace)?;
     if !y.is_bounded() {
         return Err(PlaneError::Unsupported(
             "the workspace is not bounded".into(),
@@ -370,12 +392,12 @@ pub fn decompose_plane(
     let regions = world
         .regions
         .iter()
-        .map(|p| exact(p))
+        .map(|(_, p)| exact(p))
         .collect::<Result<Vec<_>, _>>()?;
     let obstacles = world
         .obstacles
         .iter()
-        .map(|p| exact(p))
+        .map(exact)
         .collect::<Result<Vec<_>, _>>()?;
     // Every polygon clipped to Y: its edges and lone points.
     let mut segments: Vec<Segment> = Vec::new();
@@ -711,16 +733,16 @@ mod tests {
         let y = square(0.0, 1.0);
         let c = decompose_plane(
             &PlaneWorld {
-                workspace: &y,
-                regions: &[],
-                obstacles: &[],
+                workspace: y,
+                regions: Vec::new(),
+                obstacles: Vec::new(),
             },
             1000,
             None,
         )
         .unwrap();
-        // Two lines of 3 points and 2 intervals... in fact 2 lines x (2 points + 1 interval)
-        // and one slab of 2 edges and 1 trapezoid.
+        // Two lines of 2 points and 1 interval, and one slab of 2 edges and
+        // 1 trapezoid.
         assert_eq!(c.len(), 9);
         for cell in &c.cells {
             assert!(
@@ -743,9 +765,9 @@ mod tests {
         let wall = polygon(&[([-1.0, 1.0], 0.0), ([0.0, -1.0], 0.0), ([1.0, 0.0], 1.0)]);
         let c = decompose_plane(
             &PlaneWorld {
-                workspace: &y,
-                regions: &[],
-                obstacles: &[&wall],
+                workspace: y,
+                regions: Vec::new(),
+                obstacles: vec![wall],
             },
             1000,
             None,

@@ -59,8 +59,11 @@ fn inside_interval(p: &Point, q: &Point, poly: &Polytope) -> Option<(Q, Q)> {
 
 /// The labels (indices of regions) the segment from `p` to `q` passes
 /// through, in order, without repeats.
-fn word_along(p: &Point, q: &Point, regions: &[&Polytope]) -> Option<Vec<Vec<usize>>> {
-    let spans: Vec<Option<(Q, Q)>> = regions.iter().map(|r| inside_interval(p, q, r)).collect();
+fn word_along(p: &Point, q: &Point, regions: &[(String, Polytope)]) -> Option<Vec<Vec<usize>>> {
+    let spans: Vec<Option<(Q, Q)>> = regions
+        .iter()
+        .map(|(_, r)| inside_interval(p, q, r))
+        .collect();
     let mut cuts: Vec<Q> = vec![Q::zero(), Q::one()];
     cuts.extend(
         spans
@@ -92,10 +95,10 @@ fn word_along(p: &Point, q: &Point, regions: &[&Polytope]) -> Option<Vec<Vec<usi
 
 /// The regions holding the relative interior of a cell (all of it, as the
 /// decomposition guarantees), read at its vertices' mean.
-fn label_of(cell: &[Point], regions: &[&Polytope]) -> Vec<usize> {
+fn label_of(cell: &[Point], regions: &[(String, Polytope)]) -> Vec<usize> {
     let mean = mean(cell);
     (0..regions.len())
-        .filter(|&r| inside_interval(&mean, &mean, regions[r]).is_some())
+        .filter(|&r| inside_interval(&mean, &mean, &regions[r].1).is_some())
         .collect()
 }
 
@@ -188,8 +191,7 @@ fn clip_empty(points: &[Point], poly: &Polytope) -> Option<bool> {
     Some(false)
 }
 
-/// A box around `y` inside the closed cell (so inside every region holding
-/// the cell), for a visit a blend must pass through; an empty box when none
+/// A box around `y` inside the cell (so inside every region holding it), for a visit a blend must pass through; an empty box when none
 /// fits (the run then stops there).
 fn visit_box(cell: &[Point], y: [f64; 2]) -> BoxRegion {
     for half in [0.5, 0.1, 1e-2, 1e-4, 1e-6] {
@@ -201,16 +203,9 @@ fn visit_box(cell: &[Point], y: [f64; 2]) -> BoxRegion {
             [hi[0], hi[1]],
             [lo[0], hi[1]],
         ];
-        let inside = cell.len() >= 3
-            && corners.iter().all(|c| {
-                point_of(c).is_some_and(|p| {
-                    (0..cell.len()).all(|i| {
-                        let (a, b) = (&cell[i], &cell[(i + 1) % cell.len()]);
-                        !((&b[0] - &a[0]) * (&p[1] - &a[1]) - (&b[1] - &a[1]) * (&p[0] - &a[0]))
-                            .is_negative()
-                    })
-                })
-            });
+        let inside = corners
+            .iter()
+            .all(|c| point_of(c).is_some_and(|p| cell_contains(cell, &p)));
         if inside {
             return BoxRegion::new(lo.to_vec(), hi.to_vec());
         }
@@ -242,7 +237,7 @@ pub fn plane_polyline(
         .map(read)
         .collect::<Option<_>>()
         .ok_or(PlanError::Uncertified(0))?;
-    let labels: Vec<Vec<usize>> = cells.iter().map(|c| label_of(c, world.regions)).collect();
+    let labels: Vec<Vec<usize>> = cells.iter().map(|c| label_of(c, &world.regions)).collect();
     let split = lasso.prefix.len();
     let last = cells.len() - 1;
     // Whether the segment between waypoints of cells i <= j is certified.
@@ -250,7 +245,7 @@ pub fn plane_polyline(
         let (Some(p), Some(q)) = (point_of(a), point_of(b)) else {
             return false;
         };
-        let in_y = inside_interval(&p, &q, world.workspace)
+        let in_y = inside_interval(&p, &q, &world.workspace)
             .is_some_and(|(lo, hi)| lo.is_zero() && hi == Q::one());
         let free = world
             .obstacles
@@ -262,7 +257,7 @@ pub fn plane_polyline(
                 expected.push(label.clone());
             }
         }
-        in_y && free && word_along(&p, &q, world.regions) == Some(expected)
+        in_y && free && word_along(&p, &q, &world.regions) == Some(expected)
     };
     let placed = |k: usize, y: [f64; 2]| point_of(&y).is_some_and(|p| cell_contains(&cells[k], &p));
     // Each cell's point: its rounded mean, then pulled a few rounds towards
@@ -335,53 +330,52 @@ pub fn plane_polyline(
         .iter()
         .position(|(k, _)| *k == split)
         .expect("kept above");
-    let shortcut = |part: &[(usize, [f64; 2])]| {
-        let mut out = vec![part[0]];
-        let mut a = 0;
-        // A skipped waypoint must read like one end: a visit passed between
-        // two samples would be missed by the run.
-        let fine = |a: usize, c: usize| {
-            let ends = [&labels[part[a].0], &labels[part[c].0]];
-            (a + 1..c).all(|b| ends.contains(&&labels[part[b].0]))
-                && certified(&part[a].1, &part[c].1, part[a].0, part[c].0)
-        };
-        while a + 1 < part.len() {
-            // The longest certified jump, found by doubling and then halving
-            // (a guide: every jump taken is certified).
-            let (mut good, mut step) = (a + 1, 2);
-            while a + step < part.len() && fine(a, a + step) {
-                good = a + step;
-                step *= 2;
-            }
-            let mut bad = (a + step).min(part.len());
-            while bad - good > 1 {
-                let middle = (good + bad) / 2;
-                if fine(a, middle) {
-                    good = middle;
-                } else {
-                    bad = middle;
+    // Every jump kept is certified: the longest found, or the next waypoint
+    // when that alone passes; `first` numbers the segments for the error.
+    let shortcut =
+        |part: &[(usize, [f64; 2])], first: usize| -> Result<Vec<(usize, [f64; 2])>, PlanError> {
+            let mut out = vec![part[0]];
+            let mut a = 0;
+            // A skipped waypoint must read like one end: a visit passed between
+            // two samples would be missed by the run.
+            let fine = |a: usize, c: usize| {
+                let ends = [&labels[part[a].0], &labels[part[c].0]];
+                (a + 1..c).all(|b| ends.contains(&&labels[part[b].0]))
+                    && certified(&part[a].1, &part[c].1, part[a].0, part[c].0)
+            };
+            while a + 1 < part.len() {
+                // The longest certified jump, found by doubling and then halving
+                // (a guide: every jump taken is certified).
+                let (mut good, mut step) = (a + 1, 2);
+                while a + step < part.len() && fine(a, a + step) {
+                    good = a + step;
+                    step *= 2;
                 }
+                let mut bad = (a + step).min(part.len());
+                while bad - good > 1 {
+                    let middle = (good + bad) / 2;
+                    if fine(a, middle) {
+                        good = middle;
+                    } else {
+                        bad = middle;
+                    }
+                }
+                if good == a + 1 && !fine(a, good) {
+                    return Err(PlanError::Uncertified(first + out.len() - 1));
+                }
+                out.push(part[good]);
+                a = good;
             }
-            out.push(part[good]);
-            a = good;
-        }
-        out
-    };
-    let prefix = shortcut(&kept[..=at_split]);
-    let cycle = shortcut(&kept[at_split..]);
+            Ok(out)
+        };
+    let prefix = shortcut(&kept[..=at_split], 0)?;
+    let cycle = shortcut(&kept[at_split..], prefix.len() - 1)?;
     let at_split = prefix.len() - 1;
     let kept: Vec<(usize, [f64; 2])> = prefix
         .into_iter()
         .chain(cycle.into_iter().skip(1))
         .collect();
-    let mut certificates = Vec::with_capacity(kept.len());
-    for (n, pair) in kept.windows(2).enumerate() {
-        let ((i, a), (j, b)) = (pair[0], pair[1]);
-        if !certified(&a, &b, i, j) {
-            return Err(PlanError::Uncertified(n));
-        }
-        certificates.push(SegmentCertificate::ExactInPlane);
-    }
+    let certificates = vec![SegmentCertificate::ExactInPlane; kept.len() - 1];
     // A waypoint where a region is entered keeps a box a blend must pass
     // through; within a region the run may blend freely.
     let waypoints: Vec<Waypoint> = kept

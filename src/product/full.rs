@@ -3,14 +3,12 @@
 
 use std::collections::HashMap;
 
-use super::{DecideOptions, DecisionStats, Realizability, Refutation, Witness, WitnessKind};
-use crate::abstraction::plane::{
-    decompose_plane, polygon_contains, PlaneComplex, PlaneError, PlaneWorld,
-};
+use super::{DecideOptions, DecisionStats, Realizability, Refutation, Witness};
+use crate::abstraction::plane::{decompose_plane, PlaneComplex, PlaneError, PlaneWorld};
 use crate::abstraction::{decompose, AbstractionError, CellComplex, DecomposeOptions, Mode};
 use crate::automaton::{translate_limited, Automaton, Marks, TranslateLimits};
-use crate::certificate::{ExactCell, PlaneLasso};
-use crate::geometry::{BoxRegion, Polytope};
+use crate::certificate::ExactCell;
+use crate::geometry::BoxRegion;
 use crate::scc::{tarjan, Graph};
 use crate::spec::Problem;
 
@@ -123,27 +121,28 @@ impl Complex for PlaneComplex {
     }
 }
 
-/// What the search over the product found.
-enum Search {
-    /// An accepting lasso, as cell ids (stuttering removed, faces deepened).
-    Lasso {
-        prefix: Vec<usize>,
-        cycle: Vec<usize>,
-    },
-    /// No accepting cycle among this many product states on this many cells.
-    NoCycle { states: usize, cells: usize },
-}
+/// An accepting lasso found by [`search`], as cell ids (stuttering removed,
+/// faces deepened): prefix, then cycle.
+type Lasso = (Vec<usize>, Vec<usize>);
 
-/// The automaton of the formula, or the reason it could not be built.
-fn automaton_of(problem: &Problem, options: &DecideOptions) -> Result<Automaton, String> {
+/// The automaton of the formula (its size noted in `stats`), or the limit
+/// that stopped it.
+fn automaton_of(
+    problem: &Problem,
+    options: &DecideOptions,
+    stats: &mut DecisionStats,
+) -> Result<Automaton, String> {
     let limits = TranslateLimits {
         deadline: options.deadline,
         max_states: Some(options.max_cells),
     };
-    translate_limited(&problem.formula, &limits).map_err(|e| e.to_string())
+    let automaton = translate_limited(&problem.formula, &limits).map_err(|e| e.to_string())?;
+    stats.automaton_states = automaton.state_count();
+    Ok(automaton)
 }
 
-/// The product of `automaton` with `complex` from cell `start`, and its accepting lasso.
+/// The product of `automaton` with `complex` from cell `start`: its
+/// accepting lasso, or the refutation that none exists.
 fn search<C: Complex>(
     automaton: &Automaton,
     complex: &C,
@@ -151,7 +150,7 @@ fn search<C: Complex>(
     start: usize,
     options: &DecideOptions,
     stats: &mut DecisionStats,
-) -> Result<Search, AbstractionError> {
+) -> Result<Result<Lasso, Refutation>, AbstractionError> {
     let product = explore(automaton, complex, region_of, start, options)?;
     stats.product_states = product.states.len();
     let cost: Vec<u64> = product
@@ -159,32 +158,25 @@ fn search<C: Complex>(
         .iter()
         .map(|&(c, _)| complex.cost(c))
         .collect();
-    Ok(
-        match accepting_lasso(&product, automaton.acceptance_sets, &cost) {
-            Some((prefix, cycle)) => {
-                let cells = |nodes: Vec<usize>| {
-                    let mut ids: Vec<usize> =
-                        nodes.into_iter().map(|n| product.states[n].0).collect();
-                    ids.dedup();
-                    deepen(complex, &ids)
-                };
-                let (prefix, mut cycle) = (cells(prefix), cells(cycle));
-                if cycle.len() > 1 && cycle.first() == cycle.last() {
-                    cycle.pop();
-                }
-                Search::Lasso { prefix, cycle }
-            }
-            None => {
-                let mut cells: Vec<usize> = product.states.iter().map(|s| s.0).collect();
-                cells.sort_unstable();
-                cells.dedup();
-                Search::NoCycle {
-                    states: product.states.len(),
-                    cells: cells.len(),
-                }
-            }
-        },
-    )
+    let Some((prefix, cycle)) = accepting_lasso(&product, automaton.acceptance_sets, &cost) else {
+        let mut cells: Vec<usize> = product.states.iter().map(|s| s.0).collect();
+        cells.sort_unstable();
+        cells.dedup();
+        return Ok(Err(Refutation::NoAcceptingCycle {
+            states: product.states.len(),
+            cells: cells.len(),
+        }));
+    };
+    let cells = |nodes: Vec<usize>| {
+        let mut ids: Vec<usize> = nodes.into_iter().map(|n| product.states[n].0).collect();
+        ids.dedup();
+        deepen(complex, &ids)
+    };
+    let (prefix, mut cycle) = (cells(prefix), cells(cycle));
+    if cycle.len() > 1 && cycle.first() == cycle.last() {
+        cycle.pop();
+    }
+    Ok(Ok((prefix, cycle)))
 }
 
 /// Automaton proposition -> labelling region (obstacles are never visited).
@@ -204,11 +196,10 @@ pub(super) fn decide(
     options: &DecideOptions,
     stats: &mut DecisionStats,
 ) -> Result<Realizability, AbstractionError> {
-    let automaton = match automaton_of(problem, options) {
+    let automaton = match automaton_of(problem, options, stats) {
         Ok(a) => a,
         Err(why) => return Ok(Realizability::Unknown(super::UnknownReason::Limit(why))),
     };
-    stats.automaton_states = automaton.state_count();
     let region_boxes: Vec<BoxRegion> = regions.iter().map(|(_, b)| b.clone()).collect();
     let obstacle_boxes: Vec<BoxRegion> = obstacles.iter().map(|(_, b)| b.clone()).collect();
     let complex = decompose(
@@ -228,25 +219,17 @@ pub(super) fn decide(
         complex: &complex,
         workspace,
     };
+    let cells = |ids: Vec<usize>| {
+        ids.into_iter()
+            .map(|c| complex.cells[c].cell.clone())
+            .collect()
+    };
     Ok(
         match search(&automaton, &boxes, &region_of, start, options, stats)? {
-            Search::Lasso { prefix, cycle } => {
-                let cells = |ids: Vec<usize>| {
-                    ids.into_iter()
-                        .map(|c| complex.cells[c].cell.clone())
-                        .collect()
-                };
-                Realizability::Realizable(Witness {
-                    visits: Vec::new(),
-                    kind: WitnessKind::Cells,
-                    prefix: cells(prefix),
-                    cycle: cells(cycle),
-                    plane: None,
-                })
+            Ok((prefix, cycle)) => {
+                Realizability::Realizable(Witness::of_cells(cells(prefix), cells(cycle)))
             }
-            Search::NoCycle { states, cells } => {
-                Realizability::Unrealizable(Refutation::NoAcceptingCycle { states, cells })
-            }
+            Err(refutation) => Realizability::Unrealizable(refutation),
         },
     )
 }
@@ -255,71 +238,38 @@ pub(super) fn decide(
 /// decomposition (see `abstraction::plane`).
 pub(super) fn decide_plane(
     problem: &Problem,
-    workspace: &Polytope,
-    regions: &[(String, Polytope)],
-    obstacles: &[Polytope],
     options: &DecideOptions,
     stats: &mut DecisionStats,
 ) -> Result<Realizability, PlaneError> {
-    let automaton = match automaton_of(problem, options) {
+    let automaton = match automaton_of(problem, options, stats) {
         Ok(a) => a,
         Err(why) => return Ok(Realizability::Unknown(super::UnknownReason::Limit(why))),
     };
-    stats.automaton_states = automaton.state_count();
-    let region_refs: Vec<&Polytope> = regions.iter().map(|(_, p)| p).collect();
-    let obstacle_refs: Vec<&Polytope> = obstacles.iter().collect();
-    let world = PlaneWorld {
-        workspace,
-        regions: &region_refs,
-        obstacles: &obstacle_refs,
-    };
+    let world = PlaneWorld::of(problem);
     let complex = decompose_plane(&world, options.max_cells, options.deadline)?;
     stats.cells = complex.len();
+    // A start outside Y or in an obstacle was refuted before, exactly.
     let start = problem.start();
-    let start = match complex.locate(&[start[0], start[1]]) {
-        Some(c) if complex.cells[c].free => c,
-        Some(_) => {
-            let holds = |o: &&crate::spec::Region| {
-                polygon_contains(&o.shape.to_polytope(), start) == Some(true)
-            };
-            let Some(obstacle) = problem.obstacles.iter().find(holds) else {
-                return Ok(Realizability::Unknown(super::UnknownReason::Internal(
-                    "the start's cell is blocked but no obstacle holds the start".into(),
-                )));
-            };
-            return Ok(Realizability::Unrealizable(Refutation::StartInObstacle {
-                obstacle: obstacle.name.clone(),
-            }));
-        }
-        None => {
-            return Ok(Realizability::Unrealizable(
-                Refutation::StartOutsideWorkspace,
-            ))
-        }
+    let Some(start) = complex
+        .locate(&[start[0], start[1]])
+        .filter(|&c| complex.cells[c].free)
+    else {
+        return Ok(Realizability::Unknown(super::UnknownReason::Internal(
+            "the start is free by the exact start check but not in a free cell of the plane decomposition".into(),
+        )));
     };
-    let region_of = regions_of(&automaton, regions);
+    let region_of = regions_of(&automaton, &world.regions);
+    let cells = |ids: Vec<usize>| {
+        ids.into_iter()
+            .map(|c| ExactCell::new(&complex.cells[c].vertices))
+            .collect()
+    };
     Ok(
         match search(&automaton, &complex, &region_of, start, options, stats)? {
-            Search::Lasso { prefix, cycle } => {
-                let cells = |ids: Vec<usize>| {
-                    ids.into_iter()
-                        .map(|c| ExactCell::new(&complex.cells[c].vertices))
-                        .collect()
-                };
-                Realizability::Realizable(Witness {
-                    visits: Vec::new(),
-                    kind: WitnessKind::Plane,
-                    prefix: Vec::new(),
-                    cycle: Vec::new(),
-                    plane: Some(Box::new(PlaneLasso {
-                        prefix: cells(prefix),
-                        cycle: cells(cycle),
-                    })),
-                })
+            Ok((prefix, cycle)) => {
+                Realizability::Realizable(Witness::of_plane(cells(prefix), cells(cycle)))
             }
-            Search::NoCycle { states, cells } => {
-                Realizability::Unrealizable(Refutation::NoAcceptingCycle { states, cells })
-            }
+            Err(refutation) => Realizability::Unrealizable(refutation),
         },
     )
 }

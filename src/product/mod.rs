@@ -277,7 +277,7 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
     let atoms = problem.formula.atoms();
     if problem.dims == 2 && !is_box_world(problem, &atoms) {
         stats.method = Method::Plane;
-        let verdict = decide_polygons(problem, &atoms, options, &mut stats);
+        let verdict = decide_polygons(problem, options, &mut stats);
         return (runnable(problem, verdict), stats);
     }
     let Some(workspace) = problem.workspace.as_box() else {
@@ -377,28 +377,14 @@ fn is_box_world(problem: &Problem, atoms: &std::collections::BTreeSet<String>) -
 /// A world of polygons in the plane, decided on its exact slab decomposition.
 fn decide_polygons(
     problem: &Problem,
-    atoms: &std::collections::BTreeSet<String>,
     options: &DecideOptions,
     stats: &mut DecisionStats,
 ) -> Realizability {
-    let regions: Vec<(String, crate::geometry::Polytope)> = problem
-        .regions
-        .iter()
-        .filter(|r| atoms.contains(&r.name))
-        .map(|r| (r.name.clone(), r.shape.to_polytope()))
-        .collect();
-    let obstacles: Vec<crate::geometry::Polytope> = problem
-        .obstacles
-        .iter()
-        .map(|o| o.shape.to_polytope())
-        .collect();
-    let workspace = problem.workspace.to_polytope();
-    match full::decide_plane(problem, &workspace, &regions, &obstacles, options, stats) {
+    use crate::abstraction::plane::PlaneError;
+    match full::decide_plane(problem, options, stats) {
         Ok(v) => v,
-        Err(crate::abstraction::plane::PlaneError::Limit(e)) => {
-            Realizability::Unknown(UnknownReason::Limit(e.to_string()))
-        }
-        Err(crate::abstraction::plane::PlaneError::Unsupported(why)) => {
+        Err(PlaneError::Limit(e)) => Realizability::Unknown(UnknownReason::Limit(e.to_string())),
+        Err(PlaneError::Unsupported(why)) => {
             Realizability::Unknown(UnknownReason::Unsupported(why))
         }
     }
@@ -407,22 +393,25 @@ fn decide_polygons(
 /// Proofs that need only the start position: outside Y, or inside an obstacle.
 fn start_refutation(problem: &Problem) -> Option<Refutation> {
     let start = problem.start();
-    let definitely_outside = match &problem.workspace {
-        Shape::Box(b) => !b.contains(start),
-        Shape::Polytope(p) => polytope_margin(p, start).is_some_and(|m| m > 0.0),
-    };
-    if definitely_outside {
+    if holds_start(&problem.workspace, start) == Some(false) {
         return Some(Refutation::StartOutsideWorkspace);
     }
     problem.obstacles.iter().find_map(|o| {
-        let inside = match &o.shape {
-            Shape::Box(b) => b.contains(start),
-            Shape::Polytope(p) => polytope_margin(p, start).is_some_and(|m| m < 0.0),
-        };
-        inside.then(|| Refutation::StartInObstacle {
+        (holds_start(&o.shape, start) == Some(true)).then(|| Refutation::StartInObstacle {
             obstacle: o.name.clone(),
         })
     })
+}
+
+/// Whether the closed shape holds `y`: exactly for boxes and for polygons
+/// in the plane, else only when floating point is clear of rounding error
+/// (`None` when too close to call).
+fn holds_start(shape: &Shape, y: &[f64]) -> Option<bool> {
+    match shape {
+        Shape::Box(b) => Some(b.contains(y)),
+        Shape::Polytope(p) if y.len() == 2 => crate::abstraction::plane::polygon_contains(p, y),
+        Shape::Polytope(p) => polytope_margin(p, y).map(|m| m <= 0.0),
+    }
 }
 
 /// The largest of `H y - K` over the rows, when it is clear of rounding error

@@ -593,30 +593,10 @@ fn plane_plan(
     problem: &Problem,
     lasso: &crate::certificate::PlaneLasso,
 ) -> Result<crate::plan::Polyline, crate::plan::PlanError> {
-    let atoms = problem.formula.atoms();
-    let polytope = |s: &crate::geometry::Shape| s.to_polytope();
-    let workspace = polytope(&problem.workspace);
-    let regions: Vec<_> = problem
-        .regions
-        .iter()
-        .filter(|r| atoms.contains(&r.name))
-        .map(|r| polytope(&r.shape))
-        .collect();
-    let obstacles: Vec<_> = problem
-        .obstacles
-        .iter()
-        .map(|o| polytope(&o.shape))
-        .collect();
-    let regions: Vec<&_> = regions.iter().collect();
-    let obstacles: Vec<&_> = obstacles.iter().collect();
     crate::plan::plane::plane_polyline(
         lasso,
         problem.start(),
-        &crate::plan::plane::PlaneWorld {
-            workspace: &workspace,
-            regions: &regions,
-            obstacles: &obstacles,
-        },
+        &crate::plan::plane::PlaneWorld::of(problem),
         crate::product::reach_task(problem).is_some(),
     )
 }
