@@ -62,15 +62,11 @@ impl Witness {
             .plane
             .iter()
             .flat_map(|p| p.prefix.iter().chain(&p.cycle))
-            .map(|c| {
-                let read = |s: &str| {
-                    s.parse::<crate::exact::Frac>()
-                        .map_or(f64::NAN, |v| v.to_f64())
-                };
-                let n = c.vertices.len().max(1) as f64;
-                (0..2)
-                    .map(|k| c.vertices.iter().map(|v| read(&v[k])).sum::<f64>() / n)
-                    .collect()
+            .map(|c| match c.approx_vertices() {
+                Some(v) if !v.is_empty() => (0..2)
+                    .map(|k| v.iter().map(|p| p[k]).sum::<f64>() / v.len() as f64)
+                    .collect(),
+                _ => vec![f64::NAN; 2],
             });
         boxes.chain(plane).collect()
     }
@@ -105,6 +101,15 @@ pub struct ExactCell {
 }
 
 impl ExactCell {
+    /// The vertices in floating point; `None` when one is not a rational.
+    pub fn approx_vertices(&self) -> Option<Vec<[f64; 2]>> {
+        let read = |s: &str| s.parse::<crate::exact::Frac>().ok().map(|v| v.to_f64());
+        self.vertices
+            .iter()
+            .map(|[x, y]| Some([read(x)?, read(y)?]))
+            .collect()
+    }
+
     /// The cell with these exact vertices.
     pub fn new(vertices: &[crate::abstraction::plane::Point]) -> ExactCell {
         ExactCell {

@@ -386,17 +386,16 @@ fn map(
         let series = match &w.plane {
             // The plane's cells, closed outlines of their vertices (d = 2).
             Some(lasso) => {
-                let read = |s: &str| s.parse::<crate::exact::Frac>().ok().map(|v| v.to_f64());
                 let outlines: Vec<Vec<(f64, f64)>> = lasso
                     .prefix
                     .iter()
                     .chain(&lasso.cycle)
                     .filter_map(|c| {
                         let mut v: Vec<(f64, f64)> = c
-                            .vertices
-                            .iter()
-                            .map(|[x, y]| Some((read(x)?, read(y)?)))
-                            .collect::<Option<_>>()?;
+                            .approx_vertices()?
+                            .into_iter()
+                            .map(|[x, y]| (x, y))
+                            .collect();
                         v.push(*v.first()?);
                         Some(v)
                     })

@@ -380,39 +380,40 @@ fn verify_refutation(problem: &Problem, r: &Refutation) -> CertificateCheck {
         Refutation::StartOutsideWorkspace => match &problem.workspace {
             Shape::Box(y) if !y.contains(start) => Valid,
             Shape::Box(_) => Invalid("the start lies in the workspace".into()),
-            Shape::Polytope(_) => match super::plane::start_outside(problem) {
+            Shape::Polytope(_) => match super::plane::start_inside(problem, &problem.workspace)
+                .map(|inside| !inside)
+            {
                 Some(true) => Valid,
                 Some(false) => Invalid("the start lies in the workspace".into()),
                 None => Unchecked("the workspace is not a box, nor a polygon in the plane".into()),
             },
         },
-        Refutation::StartInObstacle { obstacle: name } => match obstacle(name).map(|o| &o.shape) {
-            Some(Shape::Box(b)) if b.contains(start) => Valid,
-            Some(Shape::Box(_)) => Invalid(format!("the start is not in {name}")),
-            Some(shape) => match super::plane::start_inside(problem, shape) {
-                Some(true) => Valid,
-                Some(false) => Invalid(format!("the start is not in {name}")),
-                None => {
-                    let Shape::Polytope(p) = shape else {
-                        unreachable!("boxes are matched above")
-                    };
+        Refutation::StartInObstacle { obstacle: name } => {
+            let Some(o) = obstacle(name) else {
+                return Invalid(format!("{name} is not an obstacle of the problem"));
+            };
+            // Exact for boxes and polygons in the plane; elsewhere only a
+            // start clearly inside in floating point counts.
+            let inside = match &o.shape {
+                Shape::Box(b) => Some(b.contains(start)),
+                Shape::Polytope(p) => super::plane::start_inside(problem, &o.shape).or_else(|| {
                     let slack = p
                         .h
                         .iter()
                         .zip(&p.k)
                         .map(|(row, k)| row.iter().zip(start).map(|(a, b)| a * b).sum::<f64>() - k)
                         .fold(f64::NEG_INFINITY, f64::max);
-                    if slack < -1e-9 {
-                        Valid
-                    } else {
-                        Unchecked(format!(
-                            "the start is too near the boundary of {name} to decide in floating point"
-                        ))
-                    }
-                }
-            },
-            None => Invalid(format!("{name} is not an obstacle of the problem")),
-        },
+                    (slack < -1e-9).then_some(true)
+                }),
+            };
+            match inside {
+                Some(true) => Valid,
+                Some(false) => Invalid(format!("the start is not in {name}")),
+                None => Unchecked(format!(
+                    "the start is too near the boundary of {name} to decide in floating point"
+                )),
+            }
+        }
         Refutation::DeadlineUnreachable {
             constraint,
             by,

@@ -191,13 +191,8 @@ fn exact_point(y: &[f64]) -> Option<Point> {
     }
 }
 
-/// Whether the start point lies outside Y (`Some(true)`), inside it, or cannot be read.
-pub(super) fn start_outside(problem: &Problem) -> Option<bool> {
-    let start = exact_point(problem.start())?;
-    Some(!in_closed(&rows_of_shape(&problem.workspace)?, &start))
-}
-
-/// Whether the start point lies in the closed obstacle `shape`.
+/// Whether the start point lies in the closed polygon `shape` (Y or an
+/// obstacle); `None` outside the plane or for a number that is not finite.
 pub(super) fn start_inside(problem: &Problem, shape: &Shape) -> Option<bool> {
     let start = exact_point(problem.start())?;
     Some(in_closed(&rows_of_shape(shape)?, &start))
@@ -213,19 +208,15 @@ pub(super) fn verify_lasso(problem: &Problem, lasso: &PlaneLasso) -> Result<(), 
     }
     let unreadable = || "a polygon of the problem has a number that is not finite".to_string();
     let workspace = rows_of_shape(&problem.workspace).ok_or_else(unreadable)?;
-    let obstacles: Vec<(&str, Vec<Row>)> = problem
-        .obstacles
-        .iter()
-        .map(|o| Some((o.name.as_str(), rows_of_shape(&o.shape)?)))
-        .collect::<Option<_>>()
-        .ok_or_else(unreadable)?;
+    fn named_rows<'a>(
+        of: impl Iterator<Item = &'a crate::spec::Region>,
+    ) -> Option<Vec<(&'a str, Vec<Row>)>> {
+        of.map(|r| Some((r.name.as_str(), rows_of_shape(&r.shape)?)))
+            .collect()
+    }
+    let obstacles = named_rows(problem.obstacles.iter()).ok_or_else(unreadable)?;
     let atoms = problem.formula.atoms();
-    let regions: Vec<(&str, Vec<Row>)> = problem
-        .regions
-        .iter()
-        .filter(|r| atoms.contains(&r.name))
-        .map(|r| Some((r.name.as_str(), rows_of_shape(&r.shape)?)))
-        .collect::<Option<_>>()
+    let regions = named_rows(problem.regions.iter().filter(|r| atoms.contains(&r.name)))
         .ok_or_else(unreadable)?;
     let cells: Vec<Hull> = lasso
         .prefix
