@@ -75,14 +75,12 @@ fn polygon(vertices: &[[f64; 2]]) -> Polytope {
 /// A shape of the kind asked for, from the benchmark's random box.
 fn random_shape(rng: &mut Rng, half: &[f64], shapes: Shapes) -> Shape {
     let b = random_box(rng, half);
-    if shapes == Shapes::Boxes {
-        return Shape::Box(b);
-    }
-    let c = b.center();
-    let (w, h) = (b.hi[0] - b.lo[0], b.hi[1] - b.lo[1]);
+    // Centre and sides in the plane (only the plane draws other shapes).
+    let plane = |b: &BoxRegion| (b.center(), b.hi[0] - b.lo[0], b.hi[1] - b.lo[1]);
     match shapes {
-        Shapes::Boxes => unreachable!("returned above"),
+        Shapes::Boxes => Shape::Box(b),
         Shapes::RotatedBoxes => {
+            let (c, w, h) = plane(&b);
             let angle = rng.uniform(0.0, std::f64::consts::PI);
             let (sin, cos) = angle.sin_cos();
             let corners: Vec<[f64; 2]> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
@@ -95,6 +93,7 @@ fn random_shape(rng: &mut Rng, half: &[f64], shapes: Shapes) -> Shape {
             Shape::from_polytope(polygon(&corners))
         }
         Shapes::Polygons => {
+            let (c, w, h) = plane(&b);
             let n = rng.integer(3, 6);
             let radius = 0.5 * w.max(h);
             let mut angles: Vec<f64> = (0..n)
