@@ -29,6 +29,11 @@ pub struct Witness {
     /// boxes; `prefix` and `cycle` are empty then.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plane: Option<Box<PlaneLasso>>,
+    /// The lasso of a world of polytopes outside the plane (kind
+    /// `polyline`), a polyline of exact points; `prefix` and `cycle` are
+    /// empty then.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub polyline: Option<Box<PolylineLasso>>,
 }
 
 impl Witness {
@@ -40,6 +45,7 @@ impl Witness {
             cycle,
             visits: Vec::new(),
             plane: None,
+            polyline: None,
         }
     }
 
@@ -51,6 +57,19 @@ impl Witness {
             cycle: Vec::new(),
             visits: Vec::new(),
             plane: Some(Box::new(PlaneLasso { prefix, cycle })),
+            polyline: None,
+        }
+    }
+
+    /// A polyline lasso of points.
+    pub fn of_polyline(prefix: Vec<Vec<f64>>, cycle: Vec<Vec<f64>>) -> Witness {
+        Witness {
+            kind: WitnessKind::Polyline,
+            prefix: Vec::new(),
+            cycle: Vec::new(),
+            visits: Vec::new(),
+            plane: None,
+            polyline: Some(Box::new(PolylineLasso { prefix, cycle })),
         }
     }
 
@@ -68,7 +87,12 @@ impl Witness {
                     .collect(),
                 _ => vec![f64::NAN; 2],
             });
-        boxes.chain(plane).collect()
+        let points = self
+            .polyline
+            .iter()
+            .flat_map(|p| p.prefix.iter().chain(&p.cycle))
+            .cloned();
+        boxes.chain(plane).chain(points).collect()
     }
 
     /// Cells in the lasso (prefix and cycle).
@@ -77,6 +101,10 @@ impl Witness {
             + self.cycle.len()
             + self
                 .plane
+                .as_ref()
+                .map_or(0, |p| p.prefix.len() + p.cycle.len())
+            + self
+                .polyline
                 .as_ref()
                 .map_or(0, |p| p.prefix.len() + p.cycle.len())
     }
@@ -134,6 +162,20 @@ pub enum WitnessKind {
     /// Cells of a world of polygons in the plane (`Witness::plane`), each
     /// inside or outside every region: the word is the cells' labels.
     Plane,
+    /// Points of a world of polytopes (`Witness::polyline`): the word is
+    /// read along the straight segments between them.
+    Polyline,
+}
+
+/// A lasso of points: the run goes straight from `prefix[0]` (the start)
+/// through each point in turn, then around `cycle` (back to its first point)
+/// forever. Every number is read as the binary fraction it is.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolylineLasso {
+    /// Points from the start.
+    pub prefix: Vec<Vec<f64>>,
+    /// Points repeated forever.
+    pub cycle: Vec<Vec<f64>>,
 }
 
 /// Why no run exists, with what proves it.
@@ -188,6 +230,16 @@ pub enum Refutation {
         reach: BoxRegion,
         /// The refutation of the untimed task in the world cut to `reach`.
         certificate: Box<Certificate>,
+    },
+    /// The workspace (a box) bisected by `tree` into closed boxes: no path
+    /// through the boxes that no obstacle covers, reading in each box any
+    /// label its relations to the regions allow, satisfies the formula.
+    /// Every trajectory in the free space is such a path, so none does.
+    Cover {
+        /// Leaves of the tree.
+        leaves: usize,
+        /// The bisections, in preorder.
+        tree: Vec<crate::abstraction::refine::TreeStep>,
     },
     /// No accepting cycle among the product states reachable from the start.
     NoAcceptingCycle {

@@ -7,7 +7,8 @@
 //! check of samples and segments against the polygons.
 
 use chainsynth::certificate::{Certificate, Verdict};
-use chainsynth::product::{decide, DecideOptions};
+use chainsynth::geometry::{BoxRegion, Polytope, Shape};
+use chainsynth::product::{decide, decide_by_refinement, DecideOptions};
 use chainsynth::spec::{self, Problem};
 use chainsynth::synth::{synthesize, SynthOptions};
 use chainsynth::verify::{plane_realizable, verify_certificate, CertificateCheck};
@@ -226,6 +227,84 @@ fn certificate_holds(p: &Problem) -> (Verdict, CertificateCheck) {
     let text = serde_json::to_string(&cert).expect("serialises");
     let back: Certificate = serde_json::from_str(&text).expect("reads back");
     (verdict.verdict(), verify_certificate(p, &back))
+}
+
+/// The world extruded along a third axis over [-10, 10]: every shape spans
+/// the whole height, so the prism's answer is the plane world's.
+fn prism(p: &Problem) -> Problem {
+    let lift = |s: &Shape| match s {
+        Shape::Box(b) => Shape::Box(BoxRegion::new(
+            vec![b.lo[0], b.lo[1], -10.0],
+            vec![b.hi[0], b.hi[1], 10.0],
+        )),
+        Shape::Polytope(q) => {
+            let mut h: Vec<Vec<f64>> = q.h.iter().map(|r| vec![r[0], r[1], 0.0]).collect();
+            let mut k = q.k.clone();
+            h.extend([vec![0.0, 0.0, 1.0], vec![0.0, 0.0, -1.0]]);
+            k.extend([10.0, 10.0]);
+            Shape::Polytope(Polytope { h, k })
+        }
+    };
+    let lift_all = |regions: &[spec::Region]| -> Vec<spec::Region> {
+        regions
+            .iter()
+            .map(|r| spec::Region {
+                shape: lift(&r.shape),
+                ..r.clone()
+            })
+            .collect()
+    };
+    let mut init = Vec::new();
+    for derivative in p.init.chunks(2) {
+        init.extend([derivative[0], derivative[1], 0.0]);
+    }
+    Problem {
+        dims: 3,
+        input: Shape::Box(BoxRegion::new(vec![-1.0; 3], vec![1.0; 3])),
+        workspace: lift(&p.workspace),
+        regions: lift_all(&p.regions),
+        obstacles: lift_all(&p.obstacles),
+        init,
+        ..p.clone()
+    }
+}
+
+/// Boxes the refinement may use in these tests (UNKNOWN beyond).
+const REFINE_CELLS: usize = 12_000;
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: std::env::var("REFINE_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(16), ..ProptestConfig::default() })]
+
+    /// The refinement is a second, sound procedure: in the plane and in the
+    /// world's prism it may leave a world undecided, but what it decides
+    /// agrees with the arrangement, its certificate holds, and the prism's
+    /// runs (synthesized from it) verify.
+    #[test]
+    fn the_refinement_agrees_with_the_arrangement_in_the_plane_and_in_prisms(w in world()) {
+        let p = parse(&w.spec());
+        let oracle = plane_realizable(&p).expect("the arrangement is small");
+        let options = DecideOptions { max_cells: REFINE_CELLS, ..DecideOptions::default() };
+        for q in [p.clone(), prism(&p)] {
+            let (verdict, _) = decide_by_refinement(&q, &options);
+            let cert = Certificate::new(&q, &verdict);
+            let back: Certificate =
+                serde_json::from_str(&serde_json::to_string(&cert).expect("serialises")).expect("reads back");
+            let verdict = verdict.verdict();
+            if verdict == Verdict::Unknown {
+                continue;
+            }
+            prop_assert_eq!(oracle, verdict == Verdict::Realizable, "{}D: {}", q.dims, w.spec());
+            prop_assert_eq!(verify_certificate(&q, &back), CertificateCheck::Valid, "{}D: {}", q.dims, w.spec());
+            if q.dims == 3 && verdict == Verdict::Realizable {
+                let mut synth = SynthOptions::default();
+                synth.decide.max_cells = REFINE_CELLS;
+                let run = synthesize(&q, &synth);
+                prop_assert!(run.failure.is_none(), "{:?}\n{}", run.failure, w.spec());
+                let check = run.check.expect("simulated");
+                prop_assert!(check.passed() && check.formula_holds == Some(true), "{}", w.spec());
+            }
+        }
+    }
 }
 
 proptest! {

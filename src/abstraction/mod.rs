@@ -29,6 +29,7 @@
 
 mod cell;
 pub mod plane;
+pub mod refine;
 
 pub use cell::{uncovered_piece, uncovered_point, Cell};
 

@@ -27,6 +27,10 @@ pub enum SegmentCertificate {
     /// obstacle polygon and sees the regions in the order of the plane
     /// lasso's cells it joins (see `plan::plane`).
     ExactInPlane,
+    /// Read as exact rationals, the segment stays in Y, misses every closed
+    /// obstacle polytope and reads the polyline witness's letters between
+    /// its ends (see `plan::polyline`).
+    Exact,
 }
 
 /// Whether the cell contains the point.

@@ -13,9 +13,11 @@
 
 mod certify;
 pub mod plane;
+mod polyline;
 mod socp;
 
 pub use certify::{segment_misses_box, triangle_misses_box, SegmentCertificate};
+pub use polyline::polyline_plan;
 pub(crate) use socp::{shortest_path_in, Norm};
 
 use serde::{Deserialize, Serialize};
@@ -132,6 +134,44 @@ pub enum PlanError {
     /// A segment could not be certified (a bug upstream or numerical trouble).
     #[error("segment {0} of the plan could not be certified obstacle-free")]
     Uncertified(usize),
+}
+
+/// The waypoints of `part` that a run needs: from each, the farthest one
+/// joined to it by a segment `fine(a, c)` accepts (found by doubling, then
+/// halving: a guide, since every jump taken is checked), or the next one.
+/// `first` numbers the segments for the error.
+///
+/// # Errors
+/// [`PlanError::Uncertified`] when not even the next waypoint is fine.
+pub(crate) fn shortcut<T: Clone>(
+    part: &[T],
+    first: usize,
+    fine: impl Fn(usize, usize) -> bool,
+) -> Result<Vec<T>, PlanError> {
+    let mut out = vec![part[0].clone()];
+    let mut a = 0;
+    while a + 1 < part.len() {
+        let (mut good, mut step) = (a + 1, 2);
+        while a + step < part.len() && fine(a, a + step) {
+            good = a + step;
+            step *= 2;
+        }
+        let mut bad = (a + step).min(part.len());
+        while bad - good > 1 {
+            let middle = (good + bad) / 2;
+            if fine(a, middle) {
+                good = middle;
+            } else {
+                bad = middle;
+            }
+        }
+        if good == a + 1 && !fine(a, good) {
+            return Err(PlanError::Uncertified(first + out.len() - 1));
+        }
+        out.push(part[good].clone());
+        a = good;
+    }
+    Ok(out)
 }
 
 /// An anchor of the chain: the convex set its waypoint must lie in.

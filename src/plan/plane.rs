@@ -330,44 +330,15 @@ pub fn plane_polyline(
         .iter()
         .position(|(k, _)| *k == split)
         .expect("kept above");
-    // Every jump kept is certified: the longest found, or the next waypoint
-    // when that alone passes; `first` numbers the segments for the error.
-    let shortcut =
-        |part: &[(usize, [f64; 2])], first: usize| -> Result<Vec<(usize, [f64; 2])>, PlanError> {
-            let mut out = vec![part[0]];
-            let mut a = 0;
-            // A skipped waypoint must read like one end: a visit passed between
-            // two samples would be missed by the run.
-            let fine = |a: usize, c: usize| {
-                let ends = [&labels[part[a].0], &labels[part[c].0]];
-                (a + 1..c).all(|b| ends.contains(&&labels[part[b].0]))
-                    && certified(&part[a].1, &part[c].1, part[a].0, part[c].0)
-            };
-            while a + 1 < part.len() {
-                // The longest certified jump, found by doubling and then halving
-                // (a guide: every jump taken is certified).
-                let (mut good, mut step) = (a + 1, 2);
-                while a + step < part.len() && fine(a, a + step) {
-                    good = a + step;
-                    step *= 2;
-                }
-                let mut bad = (a + step).min(part.len());
-                while bad - good > 1 {
-                    let middle = (good + bad) / 2;
-                    if fine(a, middle) {
-                        good = middle;
-                    } else {
-                        bad = middle;
-                    }
-                }
-                if good == a + 1 && !fine(a, good) {
-                    return Err(PlanError::Uncertified(first + out.len() - 1));
-                }
-                out.push(part[good]);
-                a = good;
-            }
-            Ok(out)
-        };
+    // A skipped waypoint must read like one end: a visit passed between
+    // two samples would be missed by the run.
+    let shortcut = |part: &[(usize, [f64; 2])], first: usize| {
+        super::shortcut(part, first, |a, c| {
+            let ends = [&labels[part[a].0], &labels[part[c].0]];
+            (a + 1..c).all(|b| ends.contains(&&labels[part[b].0]))
+                && certified(&part[a].1, &part[c].1, part[a].0, part[c].0)
+        })
+    };
     let prefix = shortcut(&kept[..=at_split], 0)?;
     let cycle = shortcut(&kept[at_split..], prefix.len() - 1)?;
     let at_split = prefix.len() - 1;

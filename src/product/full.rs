@@ -123,11 +123,11 @@ impl Complex for PlaneComplex {
 
 /// An accepting lasso found by [`search`], as cell ids (stuttering removed,
 /// faces deepened): prefix, then cycle.
-type Lasso = (Vec<usize>, Vec<usize>);
+pub(super) type Lasso = (Vec<usize>, Vec<usize>);
 
 /// The automaton of the formula (its size noted in `stats`), or the limit
 /// that stopped it.
-fn automaton_of(
+pub(super) fn automaton_of(
     problem: &Problem,
     options: &DecideOptions,
     stats: &mut DecisionStats,
@@ -143,7 +143,7 @@ fn automaton_of(
 
 /// The product of `automaton` with `complex` from cell `start`: its
 /// accepting lasso, or the refutation that none exists.
-fn search<C: Complex>(
+pub(super) fn search<C: Complex>(
     automaton: &Automaton,
     complex: &C,
     region_of: &[Option<usize>],
@@ -180,7 +180,7 @@ fn search<C: Complex>(
 }
 
 /// Automaton proposition -> labelling region (obstacles are never visited).
-fn regions_of<T>(automaton: &Automaton, regions: &[(String, T)]) -> Vec<Option<usize>> {
+pub(super) fn regions_of<T>(automaton: &Automaton, regions: &[(String, T)]) -> Vec<Option<usize>> {
     automaton
         .propositions
         .iter()

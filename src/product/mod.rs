@@ -10,6 +10,7 @@
 
 mod full;
 mod reach;
+mod refine;
 mod route;
 
 use std::time::Instant;
@@ -113,6 +114,10 @@ pub enum Method {
     /// Any formula in a world of polygons in the plane: the product with the
     /// exact slab decomposition.
     Plane,
+    /// Any formula in a world of polytopes with a box workspace, in any
+    /// dimension: the products with the inner and outer graphs of an
+    /// adaptive refinement.
+    Refine,
 }
 
 /// Sizes seen while deciding.
@@ -280,6 +285,11 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
         let verdict = decide_polygons(problem, options, &mut stats);
         return (runnable(problem, verdict), stats);
     }
+    if !is_box_world(problem, &atoms) {
+        stats.method = Method::Refine;
+        let verdict = refine::decide(problem, options, &mut stats);
+        return (runnable(problem, verdict), stats);
+    }
     let Some(workspace) = problem.workspace.as_box() else {
         return (
             Realizability::Unknown(UnknownReason::Unsupported(
@@ -349,6 +359,25 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
     (runnable(problem, verdict), stats)
 }
 
+/// Decides a world with a box workspace on the adaptive refinement, as
+/// [`decide`] does for worlds of polytopes outside the plane, whatever its
+/// shapes: a second, inexact-but-sound procedure to compare the exact ones
+/// with (tests and benchmarks).
+pub fn decide_by_refinement(
+    problem: &Problem,
+    options: &DecideOptions,
+) -> (Realizability, DecisionStats) {
+    let mut stats = DecisionStats {
+        method: Method::Refine,
+        ..DecisionStats::default()
+    };
+    if let Some(refutation) = start_refutation(problem) {
+        return (Realizability::Unrealizable(refutation), stats);
+    }
+    let verdict = refine::decide(problem, options, &mut stats);
+    (runnable(problem, verdict), stats)
+}
+
 /// A realizable answer rests on tracking any polyline from rest: without a
 /// start at rest and 0 inside U it is unknown.
 fn runnable(problem: &Problem, verdict: Realizability) -> Realizability {
@@ -393,40 +422,22 @@ fn decide_polygons(
 /// Proofs that need only the start position: outside Y, or inside an obstacle.
 fn start_refutation(problem: &Problem) -> Option<Refutation> {
     let start = problem.start();
-    if holds_start(&problem.workspace, start) == Some(false) {
+    if !holds_start(&problem.workspace, start) {
         return Some(Refutation::StartOutsideWorkspace);
     }
     problem.obstacles.iter().find_map(|o| {
-        (holds_start(&o.shape, start) == Some(true)).then(|| Refutation::StartInObstacle {
+        holds_start(&o.shape, start).then(|| Refutation::StartInObstacle {
             obstacle: o.name.clone(),
         })
     })
 }
 
-/// Whether the closed shape holds `y`: exactly for boxes and for polygons
-/// in the plane, else only when floating point is clear of rounding error
-/// (`None` when too close to call).
-fn holds_start(shape: &Shape, y: &[f64]) -> Option<bool> {
+/// Whether the closed shape holds `y`, exactly.
+fn holds_start(shape: &Shape, y: &[f64]) -> bool {
     match shape {
-        Shape::Box(b) => Some(b.contains(y)),
-        Shape::Polytope(p) if y.len() == 2 => crate::abstraction::plane::polygon_contains(p, y),
-        Shape::Polytope(p) => polytope_margin(p, y).map(|m| m <= 0.0),
+        Shape::Box(b) => b.contains(y),
+        Shape::Polytope(p) => crate::abstraction::refine::polytope_holds(p, y),
     }
-}
-
-/// The largest of `H y - K` over the rows, when it is clear of rounding error
-/// (so its sign is certain); `None` when too close to call.
-fn polytope_margin(p: &crate::geometry::Polytope, y: &[f64]) -> Option<f64> {
-    let mut worst = f64::NEG_INFINITY;
-    for (row, k) in p.h.iter().zip(&p.k) {
-        let value: f64 = row.iter().zip(y).map(|(a, b)| a * b).sum::<f64>() - k;
-        let scale: f64 = row.iter().zip(y).map(|(a, b)| (a * b).abs()).sum::<f64>() + k.abs();
-        if value.abs() <= 1e-12 * scale.max(1.0) {
-            return None;
-        }
-        worst = worst.max(value);
-    }
-    Some(worst)
 }
 
 fn zero_in_interior(u: &Shape) -> bool {
@@ -462,6 +473,7 @@ pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
             // The formula's regions the lasso passes through: for a visits
             // witness all of them (its goals), else those holding some cell.
             let points = w.cell_points();
+            let parts = if w.kind == WitnessKind::Polyline { "points" } else { "cells" };
             let visited: Vec<String> = problem
                 .regions
                 .iter()
@@ -470,10 +482,10 @@ pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
                 .map(|r| r.name.clone())
                 .collect();
             if visited.is_empty() {
-                format!("a run of {} cells from the start satisfies the formula", w.cell_count())
+                format!("a run of {} {parts} from the start satisfies the formula", w.cell_count())
             } else {
                 format!(
-                    "a lasso of {} cells through {} satisfies the formula, avoiding every obstacle",
+                    "a lasso of {} {parts} through {} satisfies the formula, avoiding every obstacle",
                     w.cell_count(),
                     english_list(&visited)
                 )
@@ -518,6 +530,9 @@ pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
                     reach_text(reach)
                 )
             }
+            Refutation::Cover { leaves, .. } => format!(
+                "no run satisfies the formula: the workspace, bisected into {leaves} boxes each shown inside, outside or across every obstacle and region, admits none"
+            ),
             Refutation::NoAcceptingCycle { states, cells } => format!(
                 "no run satisfies the formula: the {states} product states reachable from the start ({cells} free cells) contain no accepting cycle"
             ),

@@ -485,6 +485,7 @@ fn lasso(
         }
     }
     Some(Witness {
+        polyline: None,
         kind: WitnessKind::Visits,
         plane: None,
         prefix,

@@ -340,9 +340,10 @@ fn synthesize_judged(
         .filter_map(|o| o.shape.as_box().cloned())
         .collect();
     let started = Instant::now();
-    let polyline = match &witness.plane {
-        Some(lasso) => plane_plan(problem, lasso),
-        None => plan(witness, problem.start(), &obstacles, &options.plan),
+    let polyline = match (&witness.plane, &witness.polyline) {
+        (Some(lasso), _) => plane_plan(problem, lasso),
+        (_, Some(lasso)) => crate::plan::polyline_plan(lasso, problem),
+        _ => plan(witness, problem.start(), &obstacles, &options.plan),
     };
     timings.plan_ms = ms(started);
     // The limits hold past the decision too: a proven answer stands, but no
@@ -520,9 +521,11 @@ fn synthesize_judged(
             Moving::Stop,
         ];
         // The corridor is certified against boxes only: a polygon world
-        // blends where its triangles are certified, or stops.
+        // blends where its triangles are certified, or stops; a polyline
+        // witness stops.
         let first = match kind {
             WitnessKind::Plane => all.len() - 2,
+            WitnessKind::Polyline => all.len() - 1,
             _ => all
                 .iter()
                 .position(|m| m.kind() == options.motion)

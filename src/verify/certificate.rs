@@ -261,6 +261,13 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
             },
             None => Invalid("a plane witness has no plane lasso".into()),
         },
+        (Verdict::Realizable, Some(w), None) if w.kind == WitnessKind::Polyline => match &w.polyline {
+            Some(lasso) => match super::cover::verify_polyline(problem, lasso) {
+                Ok(()) => Valid,
+                Err(why) => Invalid(why),
+            },
+            None => Invalid("a polyline witness has no polyline".into()),
+        },
         (Verdict::Realizable, Some(w), None) => {
             let Some((y, regions, obstacles)) = box_world(problem) else {
                 return Unchecked("the world has non-box regions outside the plane".into());
@@ -333,7 +340,9 @@ pub fn verify_certificate(problem: &Problem, cert: &Certificate) -> CertificateC
                         w.cycle.iter().map(label).collect(),
                     )
                 }
-                WitnessKind::Plane => unreachable!("plane witnesses are checked above"),
+                WitnessKind::Plane | WitnessKind::Polyline => {
+                    unreachable!("plane and polyline witnesses are checked above")
+                }
                 WitnessKind::Visits => {
                     let names: Vec<&str> = obstacles.iter().map(|(n, _)| *n).collect();
                     if !reach_or_recur(&problem.formula, &names) {
@@ -420,6 +429,7 @@ fn verify_refutation(problem: &Problem, r: &Refutation) -> CertificateCheck {
             reach,
             certificate,
         } => verify_deadline(problem, constraint, *by, reach, certificate),
+        Refutation::Cover { leaves, tree } => super::cover::verify_cover(problem, *leaves, tree),
         // The other refutations are re-decided on the full grid.
         _ => redecide(problem, false),
     }

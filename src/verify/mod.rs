@@ -3,6 +3,7 @@
 //! cover tests are re-derived from the regions with plain arithmetic.
 
 mod certificate;
+mod cover;
 mod grid;
 mod plane;
 mod run;
