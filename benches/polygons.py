@@ -16,7 +16,13 @@ independent oracle), and for REALIZABLE a synthesized run that must verify
 (`synth` exits 10 only then). Prints a table per shape kind and the
 decision time against the number of facets (rows of H over all polygons).
 
-    python3 benches/polygons.py [--count N] [--obstacles LO HI] [--seed S]
+    python3 benches/polygons.py [--count N] [--obstacles LO HI] [--seed S] [--dims 2|3]
+
+With --dims 3 the worlds are in space (rotated boxes, random polyhedra,
+walls as slabs cut in two) and are decided on the adaptive refinement;
+no exact oracle exists there, so the check is verify's: a polyline
+witness re-read exactly, a cover refutation re-decided on verify's own
+classification of the boxes.
 """
 import argparse, json, math, os, random, statistics, subprocess, sys, tempfile, time
 
@@ -41,6 +47,28 @@ def wall(rng, gap):
     return [first, second]
 
 
+def wall3(rng, gap):
+    """A wall in space: a slab of width 0.2 through a random point with a
+    random unit normal n, cut in two along a plane of normal t (orthogonal
+    to n), bounded beyond Y along the third direction n x t."""
+    def unit(v):
+        m = math.sqrt(sum(x * x for x in v))
+        return [x / m for x in v]
+    c = [rng.uniform(-8, 8) for _ in range(3)]
+    n = unit([rng.gauss(0, 1) for _ in range(3)])
+    r = [rng.gauss(0, 1) for _ in range(3)]
+    dot = sum(a * b for a, b in zip(r, n))
+    t = unit([a - dot * b for a, b in zip(r, n)])
+    w = [n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]]
+    at = lambda d: sum(a * b for a, b in zip(d, c))
+    neg = lambda d: [-x for x in d]
+    low, high, cut = at(n) - 0.1, at(n) + 0.1, at(t)
+    strip_h, strip_k = [n, neg(n), w, neg(w)], [high, -low, at(w) + 40, 40 - at(w)]
+    first = {"H": strip_h + [t, neg(t)], "K": strip_k + [cut, 40.0 - cut]}
+    second = {"H": strip_h + [neg(t), t], "K": strip_k + [-(cut + gap), cut + 40.0]}
+    return [first, second]
+
+
 def facets(inst):
     return sum(len(p["H"]) for p in [inst["Y"]] + inst["goals"] + inst["obstacles"])
 
@@ -50,13 +78,14 @@ def main():
     ap.add_argument("--count", type=int, default=40)
     ap.add_argument("--obstacles", type=int, nargs=2, default=[0, 8])
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--dims", type=int, default=2, choices=[2, 3])
     args = ap.parse_args()
     rng = random.Random(args.seed)
     rows, by_facets = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for shapes in ["rotated-boxes", "polygons"]:
             out = os.path.join(tmp, shapes)
-            gen = run(["gen", "--output-dim-bounds", "2", "2", "--number-integrators-bounds", "1", "2",
+            gen = run(["gen", "--output-dim-bounds", str(args.dims), str(args.dims), "--number-integrators-bounds", "1", "2",
                        "--number-goals-bounds", "1", "4", "--number-obstacles-bounds", *map(str, args.obstacles),
                        "--period-bounds", "0.05", "0.05", "--shapes", shapes,
                        "--seed", str(args.seed), "--count", str(args.count), "--out", out])
@@ -68,11 +97,11 @@ def main():
                 path = os.path.join(out, name)
                 inst = json.load(open(path))
                 for k in range(rng.choice([0, 1, 2])):
-                    for piece, p in zip("ab", wall(rng, rng.choice([0.0, 1e-2]))):
+                    make = wall if args.dims == 2 else wall3
+                    for piece, p in zip("ab", make(rng, rng.choice([0.0, 1e-2]))):
                         inst["obstacles"].append({"label": f"wall_{k}{piece}", **p})
                 if rng.random() < 1 / 3:
-                    d = 2
-                    inst["Xinit"][rng.randrange(d)] = rng.choice([-10.0, 10.0])
+                    inst["Xinit"][rng.randrange(args.dims)] = rng.choice([-10.0, 10.0])
                 json.dump(inst, open(path, "w"))
                 cert = path + ".cert"
                 checked = run(["check", path, "--json", "--certificate", cert])

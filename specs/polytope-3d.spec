@@ -1,6 +1,6 @@
-# A slanted obstacle in three dimensions: polygon worlds are decided exactly
-# in the plane only, so chainsynth answers only what it can prove here.
-# expect: UNKNOWN
+# A slanted obstacle in three dimensions, decided on the adaptive
+# refinement: the witness is a polyline read exactly against the ramp.
+# expect: REALIZABLE
 system { dims 3  order 1  input box [-1, 1]^3  period 0.05 }
 workspace box [-10, 10]^3
 region goal_0 = box [5, 7]^3

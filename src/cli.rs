@@ -246,7 +246,7 @@ struct ConfArgs {
     /// Half-width of U per axis (the last repeats).
     #[arg(long = "U", num_args = 1.., value_name = "H")]
     u: Option<Vec<f64>>,
-    /// Shapes of goals and obstacles (chainsynth's extension; other than boxes only in 2-D).
+    /// Shapes of goals and obstacles (chainsynth's extension; other than boxes only in 2-D and 3-D).
     #[arg(long, value_enum)]
     shapes: Option<ShapesArg>,
 }

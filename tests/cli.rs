@@ -31,8 +31,11 @@ fn check_prints_the_answer_first_and_exits_by_convention() {
     let o = chainsynth(&["check", "specs/polytope-obstacle.spec"]);
     assert_eq!(o.status.code(), Some(10));
     let o = chainsynth(&["check", "specs/polytope-3d.spec"]);
-    assert_eq!(o.status.code(), Some(30));
-    assert!(stdout(&o).starts_with("UNKNOWN\n"));
+    assert_eq!(o.status.code(), Some(10));
+    assert!(stdout(&o).starts_with("REALIZABLE\na lasso of "));
+    let o = chainsynth(&["check", "specs/slanted-wall-3d.spec"]);
+    assert_eq!(o.status.code(), Some(20));
+    assert!(stdout(&o).contains("bisected into"));
 }
 
 #[test]

@@ -230,7 +230,8 @@ impl Refinement {
         parent: Option<usize>,
     ) -> usize {
         // A child keeps what its parent settled and re-tests the rest.
-        let inherited = |known: Option<&[Relation]>, shapes: &mut dyn Iterator<Item = &Polytope>| {
+        let inherited = |known: Option<&[Relation]>,
+                         shapes: &mut dyn Iterator<Item = &Polytope>| {
             shapes
                 .enumerate()
                 .map(|(i, p)| match known.map(|k| k[i]) {
@@ -283,15 +284,15 @@ impl Refinement {
             .map(|i| self.view(i))
     }
 
-    /// Bisects every leaf that is not covered and crosses some boundary, on
-    /// its longest axis; returns how many were split (0 when none can be:
-    /// every such leaf is too small to halve in floating point).
-    pub fn refine(&mut self, world: &RefineWorld) -> usize {
+    /// Bisects the leaves `wanted` picks among those that are not covered
+    /// and cross some boundary (see [`Refinement::cut`]); returns how many
+    /// were split (0 when none can be: every such leaf is too small to halve
+    /// in floating point).
+    pub fn refine(&mut self, world: &RefineWorld, wanted: impl Fn(&LeafView) -> bool) -> usize {
         let open: Vec<usize> = self
             .leaves()
-            .filter(|l| {
-                !l.covered && (!l.free || l.regions.contains(&Relation::Across))
-            })
+            .filter(|l| !l.covered && (!l.free || l.regions.contains(&Relation::Across)))
+            .filter(|l| wanted(l))
             .map(|l| l.id)
             .collect();
         let mut split = 0;
@@ -440,10 +441,44 @@ impl ExactRows {
     }
 }
 
+/// Whether the segment clearly lies inside the polytope (`Some(true)`) or
+/// clearly misses it (`Some(false)`), in floating point with its rounding
+/// error bounded; `None` when the exact test must decide. (Each row is
+/// linear along the segment, so its signs at the two ends settle it.)
+fn clearly(p: &Polytope, a: &[f64], b: &[f64]) -> Option<bool> {
+    let mut inside = true;
+    for (row, &k) in p.h.iter().zip(&p.k) {
+        let at = |y: &[f64]| {
+            let (mut value, mut scale) = (-k, k.abs());
+            for (h, v) in row.iter().zip(y) {
+                value += h * v;
+                scale += (h * v).abs();
+            }
+            let error = (row.len() + 2) as f64 * f64::EPSILON * scale + f64::MIN_POSITIVE;
+            if value > error {
+                1
+            } else if value < -error {
+                -1
+            } else {
+                0
+            }
+        };
+        match (at(a), at(b)) {
+            (1, 1) => return Some(false),
+            (-1, -1) => {}
+            _ => inside = false,
+        }
+    }
+    inside.then_some(true)
+}
+
 /// Exact segment queries against a world's polytopes.
 pub struct Segments {
     obstacles: Vec<ExactRows>,
     regions: Vec<ExactRows>,
+    /// The same in floating point, to skip the exact test where it is clear.
+    obstacle_shapes: Vec<Polytope>,
+    region_shapes: Vec<Polytope>,
     workspace: BoxRegion,
 }
 
@@ -452,7 +487,13 @@ impl Segments {
     pub fn of(world: &RefineWorld) -> Segments {
         Segments {
             obstacles: world.obstacles.iter().map(ExactRows::of).collect(),
-            regions: world.regions.iter().map(|(_, p)| ExactRows::of(p)).collect(),
+            regions: world
+                .regions
+                .iter()
+                .map(|(_, p)| ExactRows::of(p))
+                .collect(),
+            obstacle_shapes: world.obstacles.clone(),
+            region_shapes: world.regions.iter().map(|(_, p)| p.clone()).collect(),
             workspace: world.workspace.clone(),
         }
     }
@@ -463,16 +504,43 @@ impl Segments {
         if !(in_y(p) && in_y(q)) {
             return false;
         }
+        let unclear: Vec<usize> = (0..self.obstacles.len())
+            .filter(|&o| clearly(&self.obstacle_shapes[o], p, q) != Some(false))
+            .collect();
+        if unclear.is_empty() {
+            return true;
+        }
         let (p, q) = (exact_point(p), exact_point(q));
-        self.obstacles.iter().all(|o| o.interval(&p, &q).is_none())
+        unclear
+            .iter()
+            .all(|&o| self.obstacles[o].interval(&p, &q).is_none())
     }
 
     /// The word along the segment (labels as region indices, stuttering
     /// removed), reading only the regions in `across`; `always` are added
     /// to every letter.
-    pub fn word(&self, p: &[f64], q: &[f64], across: &[usize], always: &[usize]) -> Vec<Vec<usize>> {
+    pub fn word(
+        &self,
+        p: &[f64],
+        q: &[f64],
+        across: &[usize],
+        always: &[usize],
+    ) -> Vec<Vec<usize>> {
+        let mut always = always.to_vec();
+        let mut unclear = Vec::new();
+        for &r in across {
+            match clearly(&self.region_shapes[r], p, q) {
+                Some(true) => always.push(r),
+                Some(false) => {}
+                None => unclear.push(r),
+            }
+        }
+        if unclear.is_empty() {
+            always.sort_unstable();
+            return vec![always];
+        }
         let (p, q) = (exact_point(p), exact_point(q));
-        let intervals: Vec<(usize, (Frac, Frac))> = across
+        let intervals: Vec<(usize, (Frac, Frac))> = unclear
             .iter()
             .filter_map(|&r| self.regions[r].interval(&p, &q).map(|i| (r, i)))
             .collect();
@@ -539,7 +607,10 @@ mod tests {
         // Just beyond it: outside.
         let beyond = 0.5 + f64::EPSILON;
         assert_eq!(relation(&[beyond, 0.5], &[1.0, 1.0], &t), Relation::Outside);
-        assert_eq!(relation(&[-2.0, -2.0], &[-1.0, -1.0], &t), Relation::Outside);
+        assert_eq!(
+            relation(&[-2.0, -2.0], &[-1.0, -1.0], &t),
+            Relation::Outside
+        );
     }
 
     #[test]
@@ -569,7 +640,10 @@ mod tests {
             s.full_word(&[1.0, -1.0], &[1.0, 1.0]),
             vec![vec![], vec![0], vec![]]
         );
-        assert_eq!(s.full_word(&[3.0, 3.0], &[4.0, 3.0]), vec![Vec::<usize>::new()]);
+        assert_eq!(
+            s.full_word(&[3.0, 3.0], &[4.0, 3.0]),
+            vec![Vec::<usize>::new()]
+        );
     }
 
     #[test]
@@ -584,7 +658,7 @@ mod tests {
         };
         let mut tree = Refinement::new(&world);
         for _ in 0..8 {
-            tree.refine(&world);
+            tree.refine(&world, |_| true);
         }
         let volume: f64 = tree
             .leaves()

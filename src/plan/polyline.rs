@@ -32,7 +32,7 @@ pub fn polyline_plan(lasso: &PolylineLasso, problem: &Problem) -> Result<Polylin
     };
     let split = lasso.prefix.len();
     let indices: Vec<usize> = (0..points.len()).collect();
-    let prefix = shortcut(&indices[..=split], 0, |a, c| certified(a, c))?;
+    let prefix = shortcut(&indices[..=split], 0, certified)?;
     let cycle = shortcut(&indices[split..], prefix.len() - 1, |a, c| {
         certified(split + a, split + c)
     })?;

@@ -4,12 +4,12 @@
 //! (a polyline whose word is exact) and the product with the outer graph
 //! for a refutation. UNKNOWN when the budget of boxes or time runs out.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 
 use super::full::{automaton_of, regions_of, search, Complex};
 use super::{DecideOptions, DecisionStats, Realizability, Refutation, UnknownReason, Witness};
-use crate::abstraction::refine::{Refinement, Relation, RefineWorld, Segments};
+use crate::abstraction::refine::{RefineWorld, Refinement, Relation, Segments};
 use crate::spec::Problem;
 
 /// Boxes beyond which the refinement gives up (UNKNOWN).
@@ -63,17 +63,64 @@ fn clear_of_boundaries(world: &RefineWorld, y: &[f64], across: &[usize]) -> bool
     use std::cmp::Ordering;
     across.iter().all(|&r| {
         let p = &world.regions[r].1;
-        let signs: Vec<Ordering> =
-            p.h.iter()
-                .zip(&p.k)
-                .map(|(row, &k)| {
-                    let terms: Vec<(f64, f64)> =
-                        row.iter().copied().zip(y.iter().copied()).collect();
-                    exact_sign(&terms, k)
-                })
-                .collect();
+        let signs: Vec<Ordering> = p
+            .h
+            .iter()
+            .zip(&p.k)
+            .map(|(row, &k)| {
+                let terms: Vec<(f64, f64)> = row.iter().copied().zip(y.iter().copied()).collect();
+                exact_sign(&terms, k)
+            })
+            .collect();
         signs.contains(&Ordering::Greater) || !signs.contains(&Ordering::Equal)
     })
+}
+
+/// A leaf's centre and its label.
+type Centre = (Vec<f64>, Vec<usize>);
+
+/// What the inner graph learnt of leaves and steps, kept across rounds
+/// (a leaf, once made, never changes; a split one is no longer asked for).
+#[derive(Default)]
+struct InnerCache {
+    /// A leaf's centre and label, or `None` when the centre lies on a boundary.
+    centres: HashMap<usize, Option<Centre>>,
+    /// For two leaves (lower id first), the shared point of a clean step.
+    steps: HashMap<(usize, usize), Option<Vec<f64>>>,
+}
+
+/// A clean step reads the two ends' letters only.
+fn clean(word: &[Vec<usize>], from: &[usize], to: &[usize]) -> bool {
+    match word {
+        [only] => only == from && only == to,
+        [a, b] => a == from && b == to,
+        _ => false,
+    }
+}
+
+/// The shared point of a clean step from leaf `a`'s centre to leaf `b`'s.
+fn step(
+    tree: &Refinement,
+    segments: &Segments,
+    (a, from): (usize, &Centre),
+    (b, to): (usize, &Centre),
+) -> Option<Vec<f64>> {
+    let (la, lb) = (tree.leaf(a), tree.leaf(b));
+    let shared: Vec<f64> = (0..la.lo.len())
+        .map(|j| {
+            let (lo, hi) = (la.lo[j].max(lb.lo[j]), la.hi[j].min(lb.hi[j]));
+            lo + (hi - lo) / 2.0
+        })
+        .collect();
+    let (inside_a, across_a) = split_relations(la.regions);
+    let (inside_b, across_b) = split_relations(lb.regions);
+    let mut word = segments.word(&from.0, &shared, &across_a, &inside_a);
+    for letter in segments.word(&shared, &to.0, &across_b, &inside_b) {
+        if word.last() != Some(&letter) {
+            word.push(letter);
+        }
+    }
+    clean(&word, &from.1, &to.1).then_some(shared)
 }
 
 fn inner_graph(
@@ -82,6 +129,7 @@ fn inner_graph(
     segments: &Segments,
     start: &[f64],
     span: f64,
+    cache: &mut InnerCache,
 ) -> PointGraph {
     let mut graph = PointGraph {
         points: vec![start.to_vec()],
@@ -91,71 +139,57 @@ fn inner_graph(
         via: HashMap::new(),
     };
     let mut node_of: HashMap<usize, usize> = HashMap::new();
-    let mut relations: Vec<(Vec<usize>, Vec<usize>)> = vec![(Vec::new(), Vec::new())];
+    let mut leaf_of: Vec<usize> = vec![usize::MAX];
     for leaf in tree.leaves().filter(|l| l.free) {
-        let (inside, across) = split_relations(leaf.regions);
-        let c = leaf.center();
-        if !clear_of_boundaries(world, &c, &across) {
+        let centre = cache.centres.entry(leaf.id).or_insert_with(|| {
+            let c = leaf.center();
+            let (_, across) = split_relations(leaf.regions);
+            clear_of_boundaries(world, &c, &across).then(|| {
+                let label = world.label(&c);
+                (c, label)
+            })
+        });
+        let Some((c, label)) = centre else {
             continue;
-        }
+        };
         let diameter = (0..c.len())
             .map(|j| leaf.hi[j] - leaf.lo[j])
             .fold(0.0, f64::max);
         node_of.insert(leaf.id, graph.points.len());
-        graph.labels.push(world.label(&c));
-        graph.points.push(c);
+        leaf_of.push(leaf.id);
+        graph.labels.push(label.clone());
+        graph.points.push(c.clone());
         graph.adjacency.push(Vec::new());
-        graph.cost.push(1 + (100.0 * diameter / span).min(100.0) as u64);
-        relations.push((inside, across));
+        graph
+            .cost
+            .push(1 + (100.0 * diameter / span).min(100.0) as u64);
     }
-    // A clean step reads the two ends' letters only.
-    let clean = |word: &[Vec<usize>], from: &[usize], to: &[usize]| match word {
-        [only] => only == from && only == to,
-        [a, b] => a == from && b == to,
-        _ => false,
-    };
     for leaf in tree.meeting(start, start) {
         let Some(&a) = node_of.get(&leaf) else {
             continue;
         };
-        let (inside, across) = &relations[a];
-        let word = segments.word(start, &graph.points[a], across, inside);
+        let (inside, across) = split_relations(tree.leaf(leaf).regions);
+        let word = segments.word(start, &graph.points[a], &across, &inside);
         if clean(&word, &graph.labels[0], &graph.labels[a]) {
             graph.adjacency[0].push(a);
         }
     }
     graph.adjacency[0].sort_unstable();
-    let mut ids: Vec<(usize, usize)> = node_of.iter().map(|(&l, &n)| (l, n)).collect();
-    ids.sort_unstable();
-    for &(leaf_a, a) in &ids {
+    for (a, &leaf_a) in leaf_of.iter().enumerate().skip(1) {
         let la = tree.leaf(leaf_a);
         for leaf_b in tree.meeting(la.lo, la.hi) {
-            let Some(&b) = node_of.get(&leaf_b).filter(|&&b| b > a) else {
+            let Some(&b) = node_of.get(&leaf_b).filter(|_| leaf_b > leaf_a) else {
                 continue;
             };
-            let lb = tree.leaf(leaf_b);
-            let shared: Vec<f64> = (0..la.lo.len())
-                .map(|j| {
-                    let (lo, hi) = (la.lo[j].max(lb.lo[j]), la.hi[j].min(lb.hi[j]));
-                    lo + (hi - lo) / 2.0
-                })
-                .collect();
-            let (from, to) = (&graph.labels[a], &graph.labels[b]);
-            let (inside_a, across_a) = &relations[a];
-            let (inside_b, across_b) = &relations[b];
-            let first = segments.word(&graph.points[a], &shared, across_a, inside_a);
-            let second = segments.word(&shared, &graph.points[b], across_b, inside_b);
-            let mut word = first;
-            for letter in second {
-                if word.last() != Some(&letter) {
-                    word.push(letter);
-                }
-            }
-            if clean(&word, from, to) {
+            let shared = cache.steps.entry((leaf_a, leaf_b)).or_insert_with(|| {
+                let ends = |n: usize| (graph.points[n].clone(), graph.labels[n].clone());
+                step(tree, segments, (leaf_a, &ends(a)), (leaf_b, &ends(b)))
+            });
+            if let Some(shared) = shared {
                 graph.adjacency[a].push(b);
                 graph.adjacency[b].push(a);
                 graph.via.insert((a, b), shared.clone());
-                graph.via.insert((b, a), shared);
+                graph.via.insert((b, a), shared.clone());
             }
         }
     }
@@ -192,6 +226,23 @@ impl Complex for CoverGraph<'_> {
     }
     fn deeper_twin(&self, _: usize) -> Option<usize> {
         None
+    }
+}
+
+impl CoverGraph<'_> {
+    /// The uncovered leaves a path of meeting leaves reaches from `start`.
+    fn reachable_leaves(&self, start: usize) -> HashSet<usize> {
+        let mut seen = HashSet::from([start]);
+        let mut stack = vec![start];
+        while let Some(leaf) = stack.pop() {
+            let l = self.tree.leaf(leaf);
+            for next in self.tree.meeting(l.lo, l.hi) {
+                if self.nodes_of.contains_key(&next) && seen.insert(next) {
+                    stack.push(next);
+                }
+            }
+        }
+        seen
     }
 }
 
@@ -248,13 +299,14 @@ pub(super) fn decide(
         .fold(f64::MIN_POSITIVE, f64::max);
     let max_leaves = options.max_cells.min(MAX_LEAVES);
     let mut tree = Refinement::new(&world);
+    let mut cache = InnerCache::default();
     let limit = |why: String| Realizability::Unknown(UnknownReason::Limit(why));
     loop {
         if let Some(reached) = crate::limits::exceeded(options.deadline) {
             return limit(crate::abstraction::AbstractionError::from(reached).to_string());
         }
         stats.cells = tree.leaf_count();
-        let inner = inner_graph(&world, &tree, &segments, start, span);
+        let inner = inner_graph(&world, &tree, &segments, start, span, &mut cache);
         match search(&automaton, &inner, &region_of, 0, options, stats) {
             Ok(Ok((prefix, cycle))) => {
                 let (prefix, cycle) = polyline(&inner, &prefix, &cycle);
@@ -270,31 +322,48 @@ pub(super) fn decide(
         };
         let start_leaf = tree.locate(start);
         let start_label = world.label(start);
-        let start_node = outer.nodes_of.get(&start_leaf).and_then(|r| {
-            r.clone().find(|&n| outer.labels[n] == start_label)
-        });
+        let start_node = outer
+            .nodes_of
+            .get(&start_leaf)
+            .and_then(|r| r.clone().find(|&n| outer.labels[n] == start_label));
         let Some(start_node) = start_node else {
             return Realizability::Unknown(UnknownReason::Internal(
                 "the start's box of the refinement has no node with the start's label".into(),
             ));
         };
-        match search(&automaton, &outer, &region_of, start_node, options, stats) {
-            Ok(Err(_)) => {
-                return Realizability::Unrealizable(Refutation::Cover {
-                    leaves: tree.leaf_count(),
-                    tree: tree.steps(),
-                })
-            }
-            Ok(Ok(_)) => {}
-            Err(e) => return limit(e.to_string()),
-        }
+        // The leaves an abstract run passes and those meeting them: a free
+        // leaf is split only there, while it lies across a region. (A run
+        // touching a goal's face is real, but the inner graph sees it only
+        // once a leaf inside the goal beside it exists.)
+        let on_lasso: HashSet<usize> =
+            match search(&automaton, &outer, &region_of, start_node, options, stats) {
+                Ok(Err(_)) => {
+                    return Realizability::Unrealizable(Refutation::Cover {
+                        leaves: tree.leaf_count(),
+                        tree: tree.steps(),
+                    })
+                }
+                Ok(Ok((prefix, cycle))) => prefix
+                    .iter()
+                    .chain(&cycle)
+                    .flat_map(|&n| {
+                        let l = tree.leaf(outer.leaf_of[n]);
+                        tree.meeting(l.lo, l.hi)
+                    })
+                    .collect(),
+                Err(e) => return limit(e.to_string()),
+            };
         if tree.leaf_count() >= max_leaves {
             return limit(format!(
                 "the refinement of the workspace reached {} boxes (at most {max_leaves}) without a proof either way",
                 tree.leaf_count()
             ));
         }
-        if tree.refine(&world) == 0 {
+        let reachable = outer.reachable_leaves(start_leaf);
+        let wanted = |l: &crate::abstraction::refine::LeafView| {
+            reachable.contains(&l.id) && (!l.free || on_lasso.contains(&l.id))
+        };
+        if tree.refine(&world, wanted) == 0 {
             return limit(format!(
                 "the refinement of the workspace into {} boxes cannot be bisected further in floating point, and proves nothing",
                 tree.leaf_count()
@@ -306,7 +375,11 @@ pub(super) fn decide(
 /// The polyline of an inner lasso: each node's point, with the shared
 /// point of each step between leaves. The cycle's last step returns to its
 /// first point.
-fn polyline(graph: &PointGraph, prefix: &[usize], cycle: &[usize]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+fn polyline(
+    graph: &PointGraph,
+    prefix: &[usize],
+    cycle: &[usize],
+) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
     let walk = |nodes: &[usize], out: &mut Vec<Vec<f64>>| {
         for (k, &n) in nodes.iter().enumerate() {
             if k > 0 {
@@ -330,5 +403,10 @@ fn polyline(graph: &PointGraph, prefix: &[usize], cycle: &[usize]) -> (Vec<Vec<f
     let mut around = Vec::new();
     walk(&closed, &mut around);
     around.pop();
+    if head.is_empty() {
+        // The cycle begins at the start (which may stay put): the prefix is
+        // the start alone.
+        head.push(around[0].clone());
+    }
     (head, around)
 }

@@ -79,7 +79,7 @@ pub fn run_report(problem: &Problem, run: &Run, model: Model) -> RunReport {
 #[serde(untagged)]
 pub enum Evidence {
     /// A lasso of cells, a refutation, or nothing for an unknown answer.
-    Certificate(Certificate),
+    Certificate(Box<Certificate>),
     /// The verified run of a timed task.
     Run(Box<RunReport>),
 }
@@ -90,7 +90,7 @@ pub fn evidence(problem: &Problem, checked: &Checked) -> Evidence {
         Some(run) if run.verified() => {
             Evidence::Run(Box::new(run_report(problem, run, Model::Euler)))
         }
-        _ => Evidence::Certificate(Certificate::new(problem, &checked.verdict)),
+        _ => Evidence::Certificate(Box::new(Certificate::new(problem, &checked.verdict))),
     }
 }
 

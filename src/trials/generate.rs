@@ -3,7 +3,8 @@
 //! each goal and obstacle a box whose two corners per axis are uniform in Y;
 //! the start uniform in Y and at rest; the period uniform in its bounds.
 //! With chainsynth's `shapes` option, goals and obstacles in the plane are
-//! those boxes turned about their centres, or random convex polygons.
+//! those boxes turned about their centres, or random convex polygons; in
+//! space, the boxes turned by random rotations, or random convex polyhedra.
 
 use super::{Shapes, TrialConf};
 use crate::geometry::{BoxRegion, Polytope, Shape};
@@ -72,9 +73,96 @@ fn polygon(vertices: &[[f64; 2]]) -> Polytope {
     Polytope { h, k }
 }
 
+/// A uniformly random rotation of space (Shoemake's unit quaternion), as
+/// the images of the three axes.
+fn random_rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
+    let (u1, u2, u3) = (
+        rng.uniform(0.0, 1.0),
+        rng.uniform(0.0, std::f64::consts::TAU),
+        rng.uniform(0.0, std::f64::consts::TAU),
+    );
+    let (a, b) = ((1.0 - u1).sqrt(), u1.sqrt());
+    let (w, x, y, z) = (a * u2.sin(), a * u2.cos(), b * u3.sin(), b * u3.cos());
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y + w * z),
+            2.0 * (x * z - w * y),
+        ],
+        [
+            2.0 * (x * y - w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z + w * x),
+        ],
+        [
+            2.0 * (x * z + w * y),
+            2.0 * (y * z - w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
+/// The polytope `n . (y - c) <= reach` over the unit normals `n`.
+fn around(c: &[f64], normals: &[[f64; 3]], reach: impl Fn(usize) -> f64) -> Polytope {
+    let h: Vec<Vec<f64>> = normals.iter().map(|n| n.to_vec()).collect();
+    let k = normals
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (0..3).map(|j| n[j] * c[j]).sum::<f64>() + reach(i))
+        .collect();
+    Polytope { h, k }
+}
+
+/// A shape in space: the box turned by a random rotation about its
+/// centre, or a random convex polyhedron about the box's centre (a regular
+/// tetrahedron's four faces turned at random, then up to four more faces
+/// tangent to the same sphere at random normals).
+fn random_solid(rng: &mut Rng, b: &BoxRegion, shapes: Shapes) -> Shape {
+    let c = b.center();
+    let r = random_rotation(rng);
+    match shapes {
+        Shapes::RotatedBoxes => {
+            let halves: Vec<f64> = (0..3).map(|j| 0.5 * (b.hi[j] - b.lo[j])).collect();
+            let normals: Vec<[f64; 3]> = r
+                .iter()
+                .flat_map(|axis| [*axis, axis.map(|v| -v)])
+                .collect();
+            Shape::from_polytope(around(&c, &normals, |i| halves[i / 2]))
+        }
+        _ => {
+            let radius = 0.25 * (0..3).map(|j| b.hi[j] - b.lo[j]).fold(0.0, f64::max);
+            let turn = |v: [f64; 3]| -> [f64; 3] {
+                let s = 3f64.sqrt();
+                std::array::from_fn(|i| (0..3).map(|j| r[j][i] * v[j] / s).sum())
+            };
+            let mut normals: Vec<[f64; 3]> = [
+                [1.0, 1.0, 1.0],
+                [1.0, -1.0, -1.0],
+                [-1.0, 1.0, -1.0],
+                [-1.0, -1.0, 1.0],
+            ]
+            .into_iter()
+            .map(turn)
+            .collect();
+            for _ in 0..rng.integer(0, 4) {
+                let (z, t) = (
+                    rng.uniform(-1.0, 1.0),
+                    rng.uniform(0.0, std::f64::consts::TAU),
+                );
+                let s = (1.0 - z * z).sqrt();
+                normals.push([s * t.cos(), s * t.sin(), z]);
+            }
+            Shape::from_polytope(around(&c, &normals, |_| radius))
+        }
+    }
+}
+
 /// A shape of the kind asked for, from the benchmark's random box.
 fn random_shape(rng: &mut Rng, half: &[f64], shapes: Shapes) -> Shape {
     let b = random_box(rng, half);
+    if half.len() == 3 && shapes != Shapes::Boxes {
+        return random_solid(rng, &b, shapes);
+    }
     // Centre and sides in the plane (only the plane draws other shapes).
     let plane = |b: &BoxRegion| (b.center(), b.hi[0] - b.lo[0], b.hi[1] - b.lo[1]);
     match shapes {

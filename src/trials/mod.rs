@@ -60,7 +60,7 @@ pub struct TrialConf {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub deadline_bounds: Option<[f64; 2]>,
     /// chainsynth's extension, absent from the benchmark's files: the shape
-    /// of goals and obstacles (boxes unless given; others only in 2-D).
+    /// of goals and obstacles (boxes unless given; others only in 2-D and 3-D).
     #[serde(default, skip_serializing_if = "Shapes::is_boxes")]
     pub shapes: Shapes,
 }
@@ -72,9 +72,11 @@ pub enum Shapes {
     /// Axis-aligned boxes, as the benchmark's generator draws them.
     #[default]
     Boxes,
-    /// The benchmark's boxes, each turned about its centre by a uniform angle.
+    /// The benchmark's boxes, each turned about its centre by a uniform
+    /// angle (in space, by a uniformly random rotation).
     RotatedBoxes,
-    /// Random convex polygons: 3 to 6 vertices at uniform angles on a circle.
+    /// Random convex polygons: 3 to 6 vertices at uniform angles on a
+    /// circle (in space, polyhedra of 4 to 8 faces tangent to a sphere).
     Polygons,
 }
 
@@ -228,10 +230,10 @@ impl TrialConf {
                 format!("a trial of {d1} s at a period of {p0} s exceeds 1e7 steps"),
             );
         }
-        if self.shapes != Shapes::Boxes && self.output_dim_bounds != [2, 2] {
+        if self.shapes != Shapes::Boxes && ![[2, 2], [3, 3]].contains(&self.output_dim_bounds) {
             return fail(
                 "shapes",
-                "rotated boxes and polygons are drawn in the plane only: output_dim_bounds must be [2, 2]".into(),
+                "rotated boxes and polygons are drawn in the plane or in space only: output_dim_bounds must be [2, 2] or [3, 3]".into(),
             );
         }
         if let Some([t0, t1]) = self.deadline_bounds {

@@ -36,7 +36,12 @@ impl Rows {
     fn of(p: &Polytope) -> Option<Rows> {
         p.h.iter()
             .zip(&p.k)
-            .map(|(row, &k)| Some((row.iter().map(|&a| exact(a)).collect::<Option<Vec<R>>>()?, exact(k)?)))
+            .map(|(row, &k)| {
+                Some((
+                    row.iter().map(|&a| exact(a)).collect::<Option<Vec<R>>>()?,
+                    exact(k)?,
+                ))
+            })
             .collect::<Option<Vec<_>>>()
             .map(Rows)
     }
@@ -54,7 +59,11 @@ impl Rows {
         let (mut lo, mut hi) = (R::zero(), R::one());
         for (a, c) in &self.0 {
             let base: R = a.iter().zip(p).map(|(x, v)| x * v).sum::<R>() - c;
-            let rate: R = a.iter().zip(p.iter().zip(q)).map(|(x, (u, v))| x * (v - u)).sum();
+            let rate: R = a
+                .iter()
+                .zip(p.iter().zip(q))
+                .map(|(x, (u, v))| x * (v - u))
+                .sum();
             if rate.is_zero() {
                 if base.is_positive() {
                     return None;
@@ -75,7 +84,11 @@ impl Rows {
         for (a, c) in &self.0 {
             let (mut least, mut most) = (R::zero(), R::zero());
             for (j, x) in a.iter().enumerate() {
-                let (small, large) = if x.is_negative() { (&hi[j], &lo[j]) } else { (&lo[j], &hi[j]) };
+                let (small, large) = if x.is_negative() {
+                    (&hi[j], &lo[j])
+                } else {
+                    (&lo[j], &hi[j])
+                };
                 least += x * small;
                 most += x * large;
             }
@@ -124,7 +137,8 @@ pub(super) fn verify_polyline(problem: &Problem, lasso: &PolylineLasso) -> Resul
     if lasso.prefix[0].as_slice() != problem.start() {
         return Err("the polyline does not begin at the start".into());
     }
-    let workspace = Rows::of(&problem.workspace.to_polytope()).ok_or("the workspace is malformed")?;
+    let workspace =
+        Rows::of(&problem.workspace.to_polytope()).ok_or("the workspace is malformed")?;
     if let Some(k) = points.iter().position(|p| !workspace.holds(p)) {
         return Err(format!("point {k} lies outside the workspace"));
     }
@@ -254,7 +268,11 @@ fn rebuild(root: &BoxRegion, steps: &[TreeStep]) -> Result<Vec<TreeBox>, String>
 }
 
 /// Checks a cover refutation by re-deciding the formula on the boxes.
-pub(super) fn verify_cover(problem: &Problem, leaves: usize, steps: &[TreeStep]) -> CertificateCheck {
+pub(super) fn verify_cover(
+    problem: &Problem,
+    leaves: usize,
+    steps: &[TreeStep],
+) -> CertificateCheck {
     use CertificateCheck::*;
     let Shape::Box(y) = &problem.workspace else {
         return Invalid("a cover refutation needs a box workspace".into());
@@ -266,9 +284,14 @@ pub(super) fn verify_cover(problem: &Problem, leaves: usize, steps: &[TreeStep])
         Ok(b) => b,
         Err(why) => return Invalid(why),
     };
-    let leaf_ids: Vec<usize> = (0..boxes.len()).filter(|&b| boxes[b].children.is_none()).collect();
+    let leaf_ids: Vec<usize> = (0..boxes.len())
+        .filter(|&b| boxes[b].children.is_none())
+        .collect();
     if leaf_ids.len() != leaves {
-        return Invalid(format!("the tree has {} leaves, not {leaves}", leaf_ids.len()));
+        return Invalid(format!(
+            "the tree has {} leaves, not {leaves}",
+            leaf_ids.len()
+        ));
     }
     let Some(obstacles) = problem
         .obstacles
@@ -284,9 +307,11 @@ pub(super) fn verify_cover(problem: &Problem, leaves: usize, steps: &[TreeStep])
     // Graph nodes: each leaf no obstacle covers, once per allowed label
     // (a bit set over `regions`).
     let mut nodes: Vec<(usize, u64)> = Vec::new();
-    let mut first_node: Vec<Option<std::ops::Range<usize>>> = (0..boxes.len()).map(|_| None).collect();
+    let mut first_node: Vec<Option<std::ops::Range<usize>>> =
+        (0..boxes.len()).map(|_| None).collect();
     for &b in &leaf_ids {
-        let (Some(lo), Some(hi)) = (point(&boxes[b].lo, y.dims()), point(&boxes[b].hi, y.dims())) else {
+        let (Some(lo), Some(hi)) = (point(&boxes[b].lo, y.dims()), point(&boxes[b].hi, y.dims()))
+        else {
             return Invalid("a box is malformed".into());
         };
         if obstacles.iter().any(|o| o.against(&lo, &hi) == 1) {
@@ -305,12 +330,16 @@ pub(super) fn verify_cover(problem: &Problem, leaves: usize, steps: &[TreeStep])
         }
         let from = nodes.len();
         for subset in 0..1u64 << open.len() {
-            let extra = (0..open.len()).filter(|&i| subset >> i & 1 == 1).fold(0, |m, i| m | 1 << open[i]);
+            let extra = (0..open.len())
+                .filter(|&i| subset >> i & 1 == 1)
+                .fold(0, |m, i| m | 1 << open[i]);
             nodes.push((b, sure | extra));
         }
         first_node[b] = Some(from..nodes.len());
         if nodes.len() > MAX_NODES {
-            return Unchecked(format!("the cover needs more than {MAX_NODES} nodes to re-check"));
+            return Unchecked(format!(
+                "the cover needs more than {MAX_NODES} nodes to re-check"
+            ));
         }
     }
     let meeting = |b: usize| -> Vec<usize> {
@@ -345,7 +374,8 @@ pub(super) fn verify_cover(problem: &Problem, leaves: usize, steps: &[TreeStep])
         .filter(|(_, (_, rows))| rows.holds(&start))
         .fold(0u64, |m, (r, _)| m | 1 << r);
     let start_box = leaf_ids.iter().copied().find(|&b| {
-        (0..y.dims()).all(|j| boxes[b].lo[j] <= problem.start()[j] && problem.start()[j] <= boxes[b].hi[j])
+        (0..y.dims())
+            .all(|j| boxes[b].lo[j] <= problem.start()[j] && problem.start()[j] <= boxes[b].hi[j])
     });
     let start_node = start_box
         .and_then(|b| first_node[b].clone())
@@ -354,7 +384,9 @@ pub(super) fn verify_cover(problem: &Problem, leaves: usize, steps: &[TreeStep])
         // The start's box is covered by an obstacle, or the start is outside Y.
         return match start_box {
             Some(_) => Valid,
-            None => Invalid("the start lies outside the workspace; the cover proves nothing of it".into()),
+            None => Invalid(
+                "the start lies outside the workspace; the cover proves nothing of it".into(),
+            ),
         };
     };
     let names: Vec<&str> = regions.iter().map(|(n, _)| n.as_str()).collect();
@@ -368,7 +400,9 @@ pub(super) fn verify_cover(problem: &Problem, leaves: usize, steps: &[TreeStep])
         MAX_NODES * 16,
     ) {
         Some(false) => Valid,
-        Some(true) => Invalid("a path through the boxes satisfies the formula, so the cover refutes nothing".into()),
+        Some(true) => Invalid(
+            "a path through the boxes satisfies the formula, so the cover refutes nothing".into(),
+        ),
         None => Unchecked("the formula or the cover is too large to re-check".into()),
     }
 }
