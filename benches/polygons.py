@@ -79,6 +79,7 @@ def main():
     ap.add_argument("--obstacles", type=int, nargs=2, default=[0, 8])
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--dims", type=int, default=2, choices=[2, 3])
+    ap.add_argument("--walls", type=int, default=2, help="most split walls added to a world")
     args = ap.parse_args()
     rng = random.Random(args.seed)
     rows, by_facets = [], []
@@ -96,7 +97,7 @@ def main():
             for name in sorted(os.listdir(out)):
                 path = os.path.join(out, name)
                 inst = json.load(open(path))
-                for k in range(rng.choice([0, 1, 2])):
+                for k in range(rng.choice(list(range(args.walls + 1)))):
                     make = wall if args.dims == 2 else wall3
                     for piece, p in zip("ab", make(rng, rng.choice([0.0, 1e-2]))):
                         inst["obstacles"].append({"label": f"wall_{k}{piece}", **p})

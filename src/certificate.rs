@@ -74,7 +74,7 @@ impl Witness {
     }
 
     /// A point of each cell of the lasso, in floating point (a box's
-    /// centre, a plane cell's vertex mean), prefix first.
+    /// centre, a plane cell's vertex mean, a polyline's point), prefix first.
     pub fn cell_points(&self) -> Vec<Vec<f64>> {
         let boxes = self.prefix.iter().chain(&self.cycle).map(Cell::center);
         let plane = self
