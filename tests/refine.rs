@@ -102,6 +102,25 @@ fn a_slanted_wall_in_space_is_refuted_by_a_cover_and_a_tampered_cover_is_invalid
     ));
 }
 
+#[test]
+fn wall_pieces_touching_exactly_in_space_block_and_a_gap_breaks_their_cover() {
+    let p = read("specs/seam-wall-3d.spec");
+    let cert = certificate(&p);
+    assert_eq!(cert.verdict, Verdict::Unrealizable);
+    assert_eq!(verify_certificate(&p, &cert), CertificateCheck::Valid);
+    // The second piece moved off the seam by one part in 10^9: the pieces
+    // no longer cover it together, and the same boxes let a run through.
+    let mut gap = p.clone();
+    let Shape::Polytope(piece) = &mut gap.obstacles[1].shape else {
+        panic!("a polytope");
+    };
+    piece.k[2] -= 1e-9;
+    assert!(matches!(
+        verify_certificate(&gap, &cert),
+        CertificateCheck::Invalid(_)
+    ));
+}
+
 /// A box as a polytope with a redundant slanted row (it cuts nothing), so
 /// that the world is not read as boxes.
 fn slanted(lo: [f64; 3], hi: [f64; 3]) -> Shape {

@@ -110,6 +110,38 @@ fn axis_facets(p: &Polytope) -> impl Iterator<Item = (usize, f64)> + '_ {
     })
 }
 
+/// The pairs of rows, of two different polytopes, that are exact negations.
+fn seams(obstacles: &[Polytope]) -> Vec<(usize, usize, usize, usize)> {
+    let mut out = Vec::new();
+    for (a, p) in obstacles.iter().enumerate() {
+        for (b, q) in obstacles.iter().enumerate().skip(a + 1) {
+            for (ra, (ha, &ka)) in p.h.iter().zip(&p.k).enumerate() {
+                for (rb, (hb, &kb)) in q.h.iter().zip(&q.k).enumerate() {
+                    let opposite = ka == -kb && ha.iter().zip(hb).all(|(x, y)| *x == -*y);
+                    if opposite && ha.iter().any(|x| *x != 0.0) {
+                        out.push((a, ra, b, rb));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Whether every row of `p` but `skip` holds on the whole box.
+fn holds_but(lo: &[f64], hi: &[f64], p: &Polytope, skip: usize) -> bool {
+    p.h.iter().zip(&p.k).enumerate().all(|(r, (row, &k))| {
+        r == skip || {
+            let terms: Vec<(f64, f64)> = row
+                .iter()
+                .enumerate()
+                .map(|(j, &a)| (a, if a > 0.0 { hi[j] } else { lo[j] }))
+                .collect();
+            exact_sign(&terms, k) != Ordering::Greater
+        }
+    })
+}
+
 /// A world of convex polytopes in a box workspace.
 #[derive(Clone, Debug)]
 pub struct RefineWorld {
@@ -119,19 +151,25 @@ pub struct RefineWorld {
     pub obstacles: Vec<Polytope>,
     /// The regions the formula names, with their names.
     pub regions: Vec<(String, Polytope)>,
+    /// Pairs of obstacles that share a hyperplane from opposite sides
+    /// (`(a, row of a, b, row of b)`, the rows exact negations), as the two
+    /// pieces of a wall cut in two do.
+    pub seams: Vec<(usize, usize, usize, usize)>,
 }
 
 impl RefineWorld {
     /// The world of a problem whose workspace is a box (`None` otherwise).
     pub fn of(problem: &Problem) -> Option<RefineWorld> {
         let atoms = problem.formula.atoms();
+        let obstacles: Vec<Polytope> = problem
+            .obstacles
+            .iter()
+            .map(|o| o.shape.to_polytope())
+            .collect();
         Some(RefineWorld {
             workspace: problem.workspace.as_box()?.clone(),
-            obstacles: problem
-                .obstacles
-                .iter()
-                .map(|o| o.shape.to_polytope())
-                .collect(),
+            seams: seams(&obstacles),
+            obstacles,
             regions: problem
                 .regions
                 .iter()
@@ -158,6 +196,10 @@ struct Node {
     split: Option<(usize, f64, usize, usize)>,
     obstacles: Vec<Relation>,
     regions: Vec<Relation>,
+    /// Whether two obstacles sharing a hyperplane cover the box together:
+    /// each holds it on its side, all rows but the shared one holding on
+    /// the whole box.
+    on_seam: bool,
 }
 
 /// One step of the tree in preorder, as certificates record it.
@@ -193,7 +235,7 @@ pub struct LeafView<'a> {
     pub hi: &'a [f64],
     /// Relation to each region of the world.
     pub regions: &'a [Relation],
-    /// Whether some obstacle covers the leaf.
+    /// Whether some obstacle (or two sharing a hyperplane) covers the leaf.
     pub covered: bool,
     /// Whether every obstacle misses the leaf.
     pub free: bool,
@@ -249,12 +291,21 @@ impl Refinement {
             parent.map(|p| p.regions.as_slice()),
             &mut world.regions.iter().map(|(_, p)| p),
         );
+        let on_seam = parent.is_some_and(|p| p.on_seam)
+            || (!obstacles.contains(&Relation::Inside)
+                && world.seams.iter().any(|&(a, ra, b, rb)| {
+                    obstacles[a] == Relation::Across
+                        && obstacles[b] == Relation::Across
+                        && holds_but(&lo, &hi, &world.obstacles[a], ra)
+                        && holds_but(&lo, &hi, &world.obstacles[b], rb)
+                }));
         self.nodes.push(Node {
             lo,
             hi,
             split: None,
             obstacles,
             regions,
+            on_seam,
         });
         self.leaves += 1;
         self.nodes.len() - 1
@@ -272,7 +323,7 @@ impl Refinement {
             lo: &n.lo,
             hi: &n.hi,
             regions: &n.regions,
-            covered: n.obstacles.contains(&Relation::Inside),
+            covered: n.on_seam || n.obstacles.contains(&Relation::Inside),
             free: n.obstacles.iter().all(|&r| r == Relation::Outside),
         }
     }
@@ -628,6 +679,7 @@ mod tests {
             workspace: BoxRegion::new(vec![-2.0, -2.0], vec![2.0, 2.0]),
             obstacles: vec![],
             regions: vec![("t".into(), triangle())],
+            seams: vec![],
         };
         let s = Segments::of(&world);
         // Through the triangle: out, in, out.
@@ -655,6 +707,7 @@ mod tests {
                 k: vec![0.5, 0.0],
             }],
             regions: vec![],
+            seams: vec![],
         };
         let mut tree = Refinement::new(&world);
         for _ in 0..8 {

@@ -15,6 +15,9 @@ use crate::spec::Problem;
 /// Boxes beyond which the refinement gives up (UNKNOWN).
 pub const MAX_LEAVES: usize = 60_000;
 
+/// Rounds of refinement before the answer is UNKNOWN.
+const MAX_ROUNDS: usize = 80;
+
 /// Regions one box may lie across: its outer nodes are one per subset.
 const MAX_ACROSS: usize = 10;
 
@@ -300,6 +303,7 @@ pub(super) fn decide(
     let max_leaves = options.max_cells.min(MAX_LEAVES);
     let mut tree = Refinement::new(&world);
     let mut cache = InnerCache::default();
+    let mut rounds = 0;
     let limit = |why: String| Realizability::Unknown(UnknownReason::Limit(why));
     loop {
         if let Some(reached) = crate::limits::exceeded(options.deadline) {
@@ -335,7 +339,7 @@ pub(super) fn decide(
         // leaf is split only there, while it lies across a region. (A run
         // touching a goal's face is real, but the inner graph sees it only
         // once a leaf inside the goal beside it exists.)
-        let on_lasso: HashSet<usize> =
+        let lasso: Vec<usize> =
             match search(&automaton, &outer, &region_of, start_node, options, stats) {
                 Ok(Err(_)) => {
                     return Realizability::Unrealizable(Refutation::Cover {
@@ -346,24 +350,33 @@ pub(super) fn decide(
                 Ok(Ok((prefix, cycle))) => prefix
                     .iter()
                     .chain(&cycle)
-                    .flat_map(|&n| {
-                        let l = tree.leaf(outer.leaf_of[n]);
-                        tree.meeting(l.lo, l.hi)
-                    })
+                    .map(|&n| outer.leaf_of[n])
                     .collect(),
                 Err(e) => return limit(e.to_string()),
             };
-        if tree.leaf_count() >= max_leaves {
+        rounds += 1;
+        if tree.leaf_count() >= max_leaves || rounds > MAX_ROUNDS {
             return limit(format!(
-                "the refinement of the workspace reached {} boxes (at most {max_leaves}) without a proof either way",
-                tree.leaf_count()
+                "the refinement of the workspace reached {} boxes in {} rounds (at most {max_leaves} and {MAX_ROUNDS}) without a proof either way",
+                tree.leaf_count(),
+                rounds - 1
             ));
         }
+        let beside: HashSet<usize> = lasso
+            .iter()
+            .flat_map(|&l| {
+                let l = tree.leaf(l);
+                tree.meeting(l.lo, l.hi)
+            })
+            .collect();
         let reachable = outer.reachable_leaves(start_leaf);
+        // Every obstacle boundary an abstract run can reach is split; free
+        // leaves only beside the run.
         let wanted = |l: &crate::abstraction::refine::LeafView| {
-            reachable.contains(&l.id) && (!l.free || on_lasso.contains(&l.id))
+            reachable.contains(&l.id) && (!l.free || beside.contains(&l.id))
         };
-        if tree.refine(&world, wanted) == 0 {
+        let split = tree.refine(&world, wanted);
+        if split == 0 {
             return limit(format!(
                 "the refinement of the workspace into {} boxes cannot be bisected further in floating point, and proves nothing",
                 tree.leaf_count()

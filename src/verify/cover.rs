@@ -3,7 +3,8 @@
 //! witnesses segment by segment, and cover refutations by rebuilding the
 //! boxes, classifying each against every obstacle and region, and deciding
 //! the formula with verify's tableau on the graph of the boxes that no
-//! obstacle covers (each read with every label its classification allows).
+//! obstacle covers, alone or with another sharing a hyperplane with it
+//! (each box read with every label its classification allows).
 
 use std::collections::BTreeSet;
 
@@ -75,6 +76,20 @@ impl Rows {
             }
         }
         (lo <= hi).then_some((lo, hi))
+    }
+
+    /// Whether every row but `skip` holds on the whole closed box.
+    fn holds_on_box_but(&self, lo: &[R], hi: &[R], skip: usize) -> bool {
+        self.0.iter().enumerate().all(|(r, (a, c))| {
+            r == skip || {
+                let most: R = a
+                    .iter()
+                    .enumerate()
+                    .map(|(j, x)| x * if x.is_negative() { &lo[j] } else { &hi[j] })
+                    .sum();
+                most <= *c
+            }
+        })
     }
 
     /// How the closed box lies against the polytope: 1 inside, -1 outside
@@ -304,6 +319,31 @@ pub(super) fn verify_cover(
     let Some(regions) = named_regions(problem) else {
         return Invalid("a region is malformed".into());
     };
+    // Two obstacles with rows that are exact negations (a wall cut in two)
+    // cover a box together when every other row of each holds on it: a
+    // point is on one side of the shared hyperplane, inside that piece.
+    let mut seams: Vec<(usize, usize, usize, usize)> = Vec::new();
+    for (a, p) in obstacles.iter().enumerate() {
+        for (b, q) in obstacles.iter().enumerate().skip(a + 1) {
+            for (ra, (ha, ka)) in p.0.iter().enumerate() {
+                for (rb, (hb, kb)) in q.0.iter().enumerate() {
+                    let opposite = *kb == -ka
+                        && ha.iter().zip(hb).all(|(x, y)| *y == -x)
+                        && ha.iter().any(|x| !x.is_zero());
+                    if opposite {
+                        seams.push((a, ra, b, rb));
+                    }
+                }
+            }
+        }
+    }
+    let covered = |lo: &[R], hi: &[R]| {
+        obstacles.iter().any(|o| o.against(lo, hi) == 1)
+            || seams.iter().any(|&(a, ra, b, rb)| {
+                obstacles[a].holds_on_box_but(lo, hi, ra)
+                    && obstacles[b].holds_on_box_but(lo, hi, rb)
+            })
+    };
     // Graph nodes: each leaf no obstacle covers, once per allowed label
     // (a bit set over `regions`).
     let mut nodes: Vec<(usize, u64)> = Vec::new();
@@ -314,7 +354,7 @@ pub(super) fn verify_cover(
         else {
             return Invalid("a box is malformed".into());
         };
-        if obstacles.iter().any(|o| o.against(&lo, &hi) == 1) {
+        if covered(&lo, &hi) {
             continue;
         }
         let (mut sure, mut open) = (0u64, Vec::new());
