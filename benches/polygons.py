@@ -97,9 +97,11 @@ def main():
             for name in sorted(os.listdir(out)):
                 path = os.path.join(out, name)
                 inst = json.load(open(path))
+                gaps = []
                 for k in range(rng.choice(list(range(args.walls + 1)))):
                     make = wall if args.dims == 2 else wall3
-                    for piece, p in zip("ab", make(rng, rng.choice([0.0, 1e-2]))):
+                    gaps.append(rng.choice([0.0, 1e-2]))
+                    for piece, p in zip("ab", make(rng, gaps[-1])):
                         inst["obstacles"].append({"label": f"wall_{k}{piece}", **p})
                 if rng.random() < 1 / 3:
                     inst["Xinit"][rng.randrange(args.dims)] = rng.choice([-10.0, 10.0])
@@ -112,6 +114,8 @@ def main():
                 verdict = answer["verdict"]
                 tally["n"] += 1
                 tally[verdict.lower()] += 1
+                if verdict == "UNKNOWN":
+                    print(f"UNKNOWN {name} (wall gaps {gaps}): {answer['reason']}", file=sys.stderr)
                 tally["ms"].append(answer["seconds"] * 1e3)
                 by_facets.append((facets(inst), answer["seconds"] * 1e3, shapes))
                 if verdict != "UNKNOWN":

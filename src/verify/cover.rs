@@ -319,6 +319,9 @@ pub(super) fn verify_cover(
     let Some(regions) = named_regions(problem) else {
         return Invalid("a region is malformed".into());
     };
+    if regions.len() > 60 {
+        return Unchecked("the formula names too many regions to re-check a cover".into());
+    }
     // Two obstacles with rows that are exact negations (a wall cut in two)
     // cover a box together when every other row of each holds on it: a
     // point is on one side of the shared hyperplane, inside that piece.
@@ -365,7 +368,7 @@ pub(super) fn verify_cover(
                 _ => {}
             }
         }
-        if regions.len() > 60 || open.len() > 12 {
+        if open.len() > 12 {
             return Unchecked("a box lies across too many regions to re-check".into());
         }
         let from = nodes.len();
