@@ -6,6 +6,9 @@ use crate::abstraction::refine::{RefineWorld, Segments};
 use crate::certificate::PolylineLasso;
 use crate::spec::Problem;
 
+/// Rounds of straightening before shortcuts.
+const PULL_ROUNDS: usize = 8;
+
 /// A polyline through the witness's points, every segment certified
 /// exactly: it stays in Y, misses every closed obstacle and reads the
 /// witness's letters between its ends in order.
@@ -15,22 +18,61 @@ use crate::spec::Problem;
 pub fn polyline_plan(lasso: &PolylineLasso, problem: &Problem) -> Result<Polyline, PlanError> {
     let world = RefineWorld::of(problem).ok_or(PlanError::Uncertified(0))?;
     let segments = Segments::of(&world);
-    let points: Vec<&Vec<f64>> = lasso
+    let mut points: Vec<Vec<f64>> = lasso
         .prefix
         .iter()
         .chain(&lasso.cycle)
         .chain(lasso.cycle.first())
+        .cloned()
         .collect();
     let labels: Vec<Vec<usize>> = points.iter().map(|p| world.label(p)).collect();
+    let split = lasso.prefix.len();
+    let last = points.len() - 1;
+    // A step reads its ends' letters only, and stays free.
+    let clean = |a: &[f64], b: &[f64], la: &Vec<usize>, lb: &Vec<usize>| {
+        let mut expected = vec![la, lb];
+        expected.dedup();
+        segments.is_free(a, b) && segments.full_word(a, b).iter().eq(expected.iter().copied())
+    };
+    // Straighten: a point reading like both its neighbours moves towards
+    // their middle while its two steps stay clean (the word is unchanged).
+    // The start and the cycle's first point stay where they are.
+    for _ in 0..PULL_ROUNDS {
+        for k in 1..last {
+            if k == split || labels[k] != labels[k - 1] || labels[k] != labels[k + 1] {
+                continue;
+            }
+            let middle: Vec<f64> = (0..points[k].len())
+                .map(|j| (points[k - 1][j] + points[k + 1][j]) / 2.0)
+                .collect();
+            for share in [1.0, 0.5, 0.25] {
+                let moved: Vec<f64> = (0..middle.len())
+                    .map(|j| points[k][j] + share * (middle[j] - points[k][j]))
+                    .collect();
+                if world.label(&moved) == labels[k]
+                    && clean(&points[k - 1], &moved, &labels[k - 1], &labels[k])
+                    && clean(&moved, &points[k + 1], &labels[k], &labels[k + 1])
+                {
+                    points[k] = moved;
+                    break;
+                }
+            }
+        }
+    }
     // The segment from point i to point j reads the letters of the points
     // between, stuttering removed (each step of a witness reads its ends).
+    // A skipped point must read like one end: a visit passed between two
+    // samples, or grazed, would be missed by the run; the run stops at it.
     let certified = |i: usize, j: usize| {
+        let ends = [&labels[i], &labels[j]];
+        if !(i + 1..j).all(|b| ends.contains(&&labels[b])) {
+            return false;
+        }
         let mut expected: Vec<&Vec<usize>> = labels[i..=j].iter().collect();
         expected.dedup();
-        let word = segments.full_word(points[i], points[j]);
-        segments.is_free(points[i], points[j]) && word.iter().eq(expected.iter().copied())
+        let word = segments.full_word(&points[i], &points[j]);
+        segments.is_free(&points[i], &points[j]) && word.iter().eq(expected.iter().copied())
     };
-    let split = lasso.prefix.len();
     let indices: Vec<usize> = (0..points.len()).collect();
     let prefix = shortcut(&indices[..=split], 0, certified)?;
     let cycle = shortcut(&indices[split..], prefix.len() - 1, |a, c| {

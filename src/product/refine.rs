@@ -163,9 +163,11 @@ fn inner_graph(
         graph.labels.push(label.clone());
         graph.points.push(c.clone());
         graph.adjacency.push(Vec::new());
+        // Entering a leaf costs about the way through it, so lassos are
+        // short in space and not only in leaves.
         graph
             .cost
-            .push(1 + (100.0 * diameter / span).min(100.0) as u64);
+            .push(1 + (10_000.0 * diameter / span).min(10_000.0) as u64);
     }
     for leaf in tree.meeting(start, start) {
         let Some(&a) = node_of.get(&leaf) else {
