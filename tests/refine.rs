@@ -203,3 +203,27 @@ proptest! {
         }
     }
 }
+
+/// Generated worlds in space (`gen --shapes polygons` in 3-D): every
+/// realizable answer's run verifies. Trial 0 of seed 0 once failed: a
+/// shortcut grazed goal_0 and the run missed it.
+#[test]
+fn generated_polyhedra_worlds_in_space_give_verified_runs() {
+    let conf = chainsynth::trials::TrialConf::from_json(
+        "conf.json",
+        r#"{"output_dim_bounds": [3, 3], "number_integrators_bounds": [1, 2], "number_goals_bounds": [1, 4],
+            "number_obstacles_bounds": [2, 6], "period_bounds": [0.05, 0.05], "Y": [10], "U": [1],
+            "duration_bounds": [30, 60], "number_trials": 6, "shapes": "polygons"}"#,
+    )
+    .expect("a valid configuration");
+    let mut realizable = 0;
+    for index in 0..6 {
+        let p = chainsynth::trials::generate(&conf, 0, index);
+        let run = synthesize(&p, &SynthOptions::default());
+        if matches!(run.verdict, Realizability::Realizable(_)) {
+            realizable += 1;
+            assert!(run.failure.is_none(), "trial {index}: {:?}", run.failure);
+        }
+    }
+    assert!(realizable >= 3, "only {realizable} of 6 realizable");
+}
