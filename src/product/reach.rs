@@ -2,7 +2,7 @@
 
 use std::collections::VecDeque;
 
-use super::route::{leg, nearest_neighbour, two_opt, Station};
+use super::route::{leg, nearest_neighbour, shortest_open_path, two_opt, Station};
 use super::{
     DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness, WitnessKind,
 };
@@ -457,6 +457,20 @@ fn lasso(
         tour.rotate_left(best.1);
         if best.2 {
             tour[1..].reverse();
+        }
+        // Every goal is first seen along the open path: take the shortest
+        // one where it can be found exactly, even if its closing leg is long.
+        let open = |order: &[usize]| -> f64 {
+            distance(&last_reach, &recur_points[order[0]])
+                + order
+                    .windows(2)
+                    .map(|w| distance(&recur_points[w[0]], &recur_points[w[1]]))
+                    .sum::<f64>()
+        };
+        if let Some(order) = shortest_open_path(&last_reach, &recur_points) {
+            if open(&order) < open(&tour) - 1e-9 {
+                tour = order;
+            }
         }
     }
     let mut prefix = vec![point_cell(start)];

@@ -149,3 +149,92 @@ pub(super) fn two_opt(
         }
     }
 }
+
+/// Most points [`shortest_open_path`] orders exactly.
+pub(super) const EXACT_PATH_POINTS: usize = 12;
+
+/// The order of `points` that makes the path from `origin` through all of
+/// them shortest in the largest-axis distance (the time of a first-order
+/// chain with a box input), found exactly by dynamic programming over
+/// subsets (Held and Karp); `None` beyond [`EXACT_PATH_POINTS`] points.
+pub(super) fn shortest_open_path(origin: &[f64], points: &[Vec<f64>]) -> Option<Vec<usize>> {
+    let n = points.len();
+    if n == 0 || n > EXACT_PATH_POINTS {
+        return None;
+    }
+    let d = |a: usize, b: usize| max_axis_distance(&points[a], &points[b]);
+    let full = (1usize << n) - 1;
+    // cost[set][last]: the shortest path from the origin through `set`, ending at `last`.
+    let mut cost = vec![vec![f64::INFINITY; n]; 1 << n];
+    let mut from = vec![vec![usize::MAX; n]; 1 << n];
+    for k in 0..n {
+        cost[1 << k][k] = max_axis_distance(origin, &points[k]);
+    }
+    for set in 1..=full {
+        for last in 0..n {
+            let here = cost[set][last];
+            if set >> last & 1 == 0 || !here.is_finite() {
+                continue;
+            }
+            for next in 0..n {
+                if set >> next & 1 == 1 {
+                    continue;
+                }
+                let (wider, through) = (set | 1 << next, here + d(last, next));
+                if through < cost[wider][next] {
+                    cost[wider][next] = through;
+                    from[wider][next] = last;
+                }
+            }
+        }
+    }
+    let mut last = (0..n).min_by(|&a, &b| cost[full][a].total_cmp(&cost[full][b]))?;
+    let (mut set, mut order) = (full, vec![last]);
+    while set.count_ones() > 1 {
+        let previous = from[set][last];
+        set &= !(1 << last);
+        last = previous;
+        order.push(last);
+    }
+    order.reverse();
+    Some(order)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Every order, tried: the oracle for the dynamic program.
+    fn brute_force(origin: &[f64], points: &[Vec<f64>]) -> f64 {
+        fn walk(here: &[f64], left: &mut Vec<Vec<f64>>) -> f64 {
+            if left.is_empty() {
+                return 0.0;
+            }
+            let mut best = f64::INFINITY;
+            for k in 0..left.len() {
+                let p = left.remove(k);
+                best = best.min(max_axis_distance(here, &p) + walk(&p, left));
+                left.insert(k, p);
+            }
+            best
+        }
+        walk(origin, &mut points.to_vec())
+    }
+
+    proptest! {
+        #[test]
+        fn the_exact_open_path_is_the_shortest_of_all_orders(
+            origin in prop::collection::vec(-10.0..10.0f64, 2),
+            points in prop::collection::vec(prop::collection::vec(-10.0..10.0f64, 2), 1..7),
+        ) {
+            let order = shortest_open_path(&origin, &points).expect("few points");
+            let mut sorted = order.clone();
+            sorted.sort_unstable();
+            prop_assert_eq!(sorted, (0..points.len()).collect::<Vec<_>>());
+            let length = max_axis_distance(&origin, &points[order[0]])
+                + order.windows(2).map(|w| max_axis_distance(&points[w[0]], &points[w[1]])).sum::<f64>();
+            prop_assert!((length - brute_force(&origin, &points)).abs() < 1e-9);
+        }
+    }
+}
