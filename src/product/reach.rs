@@ -2,7 +2,9 @@
 
 use std::collections::VecDeque;
 
-use super::route::{leg, nearest_neighbour, shortest_open_path, two_opt, Station};
+use super::route::{
+    leg, leg_length, nearest_neighbour, shortest_open_path, two_opt, Station, EXACT_PATH_POINTS,
+};
 use super::{
     DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness, WitnessKind,
 };
@@ -458,16 +460,28 @@ fn lasso(
         if best.2 {
             tour[1..].reverse();
         }
-        // Every goal is first seen along the open path: take the shortest
-        // one where it can be found exactly, even if its closing leg is long.
-        let open = |order: &[usize]| -> f64 {
-            distance(&last_reach, &recur_points[order[0]])
-                + order
-                    .windows(2)
-                    .map(|w| distance(&recur_points[w[0]], &recur_points[w[1]]))
-                    .sum::<f64>()
+    }
+    // Every goal is first seen along the open path: order it exactly by
+    // the lengths of the legs themselves (around obstacles, not straight),
+    // where that is shorter than the tour's.
+    if (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
+        let from_cell = reach_order.last().map_or(start_cell, |&k| reach[k].cell);
+        let n = recur.len();
+        let length = |from: usize, from_point: &[f64], to: &Station| {
+            leg(complex, from, to).map_or(f64::INFINITY, |steps| leg_length(from_point, &steps))
         };
-        if let Some(order) = shortest_open_path(&last_reach, &recur_points) {
+        let first: Vec<f64> = recur
+            .iter()
+            .map(|to| length(from_cell, &last_reach, to))
+            .collect();
+        let between: Vec<Vec<f64>> = recur
+            .iter()
+            .map(|a| recur.iter().map(|b| length(a.cell, &a.point, b)).collect())
+            .collect();
+        let open = |order: &[usize]| -> f64 {
+            first[order[0]] + order.windows(2).map(|w| between[w[0]][w[1]]).sum::<f64>()
+        };
+        if let Some(order) = shortest_open_path(n, |k| first[k], |a, b| between[a][b]) {
             if open(&order) < open(&tour) - 1e-9 {
                 tour = order;
             }

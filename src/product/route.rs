@@ -150,25 +150,43 @@ pub(super) fn two_opt(
     }
 }
 
+/// The length of a leg (largest-axis distance through the centres of its
+/// passages, then of its visit), from `from`.
+pub(super) fn leg_length(from: &[f64], steps: &[Cell]) -> f64 {
+    let mut here = from.to_vec();
+    let mut length = 0.0;
+    let passages = steps.iter().skip(1).step_by(2);
+    for step in passages.chain(steps.last()) {
+        let next = step.center();
+        length += max_axis_distance(&here, &next);
+        here = next;
+    }
+    length
+}
+
 /// Most points [`shortest_open_path`] orders exactly.
 pub(super) const EXACT_PATH_POINTS: usize = 12;
 
-/// The order of `points` that makes the path from `origin` through all of
-/// them shortest in the largest-axis distance (the time of a first-order
-/// chain with a box input), found exactly by dynamic programming over
-/// subsets (Held and Karp); `None` beyond [`EXACT_PATH_POINTS`] points.
-pub(super) fn shortest_open_path(origin: &[f64], points: &[Vec<f64>]) -> Option<Vec<usize>> {
-    let n = points.len();
+/// The order of `n` stops that makes the path from an origin through all
+/// of them shortest, with `first(k)` the cost from the origin to stop `k`
+/// and `between(a, b)` from stop `a` to stop `b`; found exactly by dynamic
+/// programming over subsets (Held and Karp); `None` beyond
+/// [`EXACT_PATH_POINTS`] stops.
+pub(super) fn shortest_open_path(
+    n: usize,
+    first: impl Fn(usize) -> f64,
+    between: impl Fn(usize, usize) -> f64,
+) -> Option<Vec<usize>> {
     if n == 0 || n > EXACT_PATH_POINTS {
         return None;
     }
-    let d = |a: usize, b: usize| max_axis_distance(&points[a], &points[b]);
+    let d = between;
     let full = (1usize << n) - 1;
     // cost[set][last]: the shortest path from the origin through `set`, ending at `last`.
     let mut cost = vec![vec![f64::INFINITY; n]; 1 << n];
     let mut from = vec![vec![usize::MAX; n]; 1 << n];
     for k in 0..n {
-        cost[1 << k][k] = max_axis_distance(origin, &points[k]);
+        cost[1 << k][k] = first(k);
     }
     for set in 1..=full {
         for last in 0..n {
@@ -228,7 +246,12 @@ mod tests {
             origin in prop::collection::vec(-10.0..10.0f64, 2),
             points in prop::collection::vec(prop::collection::vec(-10.0..10.0f64, 2), 1..7),
         ) {
-            let order = shortest_open_path(&origin, &points).expect("few points");
+            let order = shortest_open_path(
+                points.len(),
+                |k| max_axis_distance(&origin, &points[k]),
+                |a, b| max_axis_distance(&points[a], &points[b]),
+            )
+            .expect("few points");
             let mut sorted = order.clone();
             sorted.sort_unstable();
             prop_assert_eq!(sorted, (0..points.len()).collect::<Vec<_>>());
