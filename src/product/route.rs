@@ -1,6 +1,7 @@
 //! Routes over the free cells of a reach-mode decomposition: A* between
-//! visits with a Euclidean heuristic, and a visiting order by nearest
-//! neighbour and 2-opt.
+//! visits with a Euclidean heuristic, a visiting order by nearest
+//! neighbour and 2-opt, and for up to 12 visits the exact shortest open
+//! path (Held-Karp) by the lengths of the legs.
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
