@@ -27,25 +27,29 @@ use crate::exact::Frac;
 use crate::geometry::{BoxRegion, Polytope};
 use crate::spec::Problem;
 
-/// The sign of `sum a_i b_i - k`, exactly: in floating point when the sum
-/// is clear of its rounding error, else in exact rationals.
-pub fn exact_sign(terms: &[(f64, f64)], k: f64) -> Ordering {
-    let mut sum = -k;
-    let mut scale = k.abs();
-    for &(a, b) in terms {
+/// The sign of `sum a_i b_i - k` in floating point, when the sum is clear
+/// of its rounding error; `None` when only exact arithmetic can tell.
+fn screen(terms: impl Iterator<Item = (f64, f64)>, k: f64) -> Option<Ordering> {
+    let (mut sum, mut scale, mut count) = (-k, k.abs(), 0);
+    for (a, b) in terms {
         let p = a * b;
         sum += p;
         scale += p.abs();
+        count += 1;
     }
-    let error = (terms.len() + 2) as f64 * f64::EPSILON * scale + f64::MIN_POSITIVE;
-    if sum.is_finite() && scale.is_finite() && sum.abs() > error {
-        return sum.partial_cmp(&0.0).expect("finite");
-    }
-    let mut exact = -exactly(k);
-    for &(a, b) in terms {
-        exact = exact + exactly(a) * exactly(b);
-    }
-    exact.cmp(&Frac::zero())
+    let error = (count + 2) as f64 * f64::EPSILON * scale + f64::MIN_POSITIVE;
+    (sum.is_finite() && scale.is_finite() && sum.abs() > error)
+        .then(|| sum.partial_cmp(&0.0).expect("finite"))
+}
+
+/// The sign of `sum a_i b_i - k`, exactly: screened in floating point,
+/// else in exact rationals.
+pub fn exact_sign(terms: impl Iterator<Item = (f64, f64)> + Clone, k: f64) -> Ordering {
+    screen(terms.clone(), k).unwrap_or_else(|| {
+        terms
+            .fold(-exactly(k), |sum, (a, b)| sum + exactly(a) * exactly(b))
+            .cmp(&Frac::zero())
+    })
 }
 
 /// The exact value of a finite number (every number of a checked problem is).
@@ -53,12 +57,26 @@ fn exactly(x: f64) -> Frac {
     Frac::from_f64(x).unwrap_or_else(Frac::zero)
 }
 
+/// The sign of `row . y - k`, exactly.
+pub fn row_sign(row: &[f64], y: &[f64], k: f64) -> Ordering {
+    exact_sign(row.iter().copied().zip(y.iter().copied()), k)
+}
+
+/// The sign of the largest (or smallest) value of `row . y` over the box
+/// `[lo, hi]`, less `k`, exactly.
+fn row_sign_over_box(row: &[f64], lo: &[f64], hi: &[f64], largest: bool, k: f64) -> Ordering {
+    let corner = row
+        .iter()
+        .enumerate()
+        .map(move |(j, &a)| (a, if (a > 0.0) == largest { hi[j] } else { lo[j] }));
+    exact_sign(corner, k)
+}
+
 /// Whether the closed polytope holds the point, exactly.
 pub fn polytope_holds(p: &Polytope, y: &[f64]) -> bool {
-    p.h.iter().zip(&p.k).all(|(row, &k)| {
-        let terms: Vec<(f64, f64)> = row.iter().copied().zip(y.iter().copied()).collect();
-        exact_sign(&terms, k) != Ordering::Greater
-    })
+    p.h.iter()
+        .zip(&p.k)
+        .all(|(row, &k)| row_sign(row, y, k) != Ordering::Greater)
 }
 
 /// How a closed box lies against a closed polytope.
@@ -74,18 +92,12 @@ pub enum Relation {
 
 /// The relation of the box `[lo, hi]` to `p`, by exact row tests.
 pub fn relation(lo: &[f64], hi: &[f64], p: &Polytope) -> Relation {
-    let extreme = |row: &[f64], largest: bool| -> Vec<(f64, f64)> {
-        row.iter()
-            .enumerate()
-            .map(|(j, &a)| (a, if (a > 0.0) == largest { hi[j] } else { lo[j] }))
-            .collect()
-    };
     let mut inside = true;
     for (row, &k) in p.h.iter().zip(&p.k) {
-        if exact_sign(&extreme(row, false), k) == Ordering::Greater {
+        if row_sign_over_box(row, lo, hi, false, k) == Ordering::Greater {
             return Relation::Outside;
         }
-        if inside && exact_sign(&extreme(row, true), k) == Ordering::Greater {
+        if inside && row_sign_over_box(row, lo, hi, true, k) == Ordering::Greater {
             inside = false;
         }
     }
@@ -106,7 +118,8 @@ fn axis_facets(p: &Polytope) -> impl Iterator<Item = (usize, f64)> + '_ {
             return None;
         }
         let at = k / a;
-        (at.is_finite() && exact_sign(&[(a, at)], k) == Ordering::Equal).then_some((j, at))
+        (at.is_finite() && exact_sign(std::iter::once((a, at)), k) == Ordering::Equal)
+            .then_some((j, at))
     })
 }
 
@@ -131,14 +144,7 @@ fn seams(obstacles: &[Polytope]) -> Vec<(usize, usize, usize, usize)> {
 /// Whether every row of `p` but `skip` holds on the whole box.
 fn holds_but(lo: &[f64], hi: &[f64], p: &Polytope, skip: usize) -> bool {
     p.h.iter().zip(&p.k).enumerate().all(|(r, (row, &k))| {
-        r == skip || {
-            let terms: Vec<(f64, f64)> = row
-                .iter()
-                .enumerate()
-                .map(|(j, &a)| (a, if a > 0.0 { hi[j] } else { lo[j] }))
-                .collect();
-            exact_sign(&terms, k) != Ordering::Greater
-        }
+        r == skip || row_sign_over_box(row, lo, hi, true, k) != Ordering::Greater
     })
 }
 
@@ -291,14 +297,14 @@ impl Refinement {
             parent.map(|p| p.regions.as_slice()),
             &mut world.regions.iter().map(|(_, p)| p),
         );
-        let on_seam = parent.is_some_and(|p| p.on_seam)
-            || (!obstacles.contains(&Relation::Inside)
-                && world.seams.iter().any(|&(a, ra, b, rb)| {
-                    obstacles[a] == Relation::Across
-                        && obstacles[b] == Relation::Across
-                        && holds_but(&lo, &hi, &world.obstacles[a], ra)
-                        && holds_but(&lo, &hi, &world.obstacles[b], rb)
-                }));
+        // (A covered box is never split, so a parent is never on a seam.)
+        let on_seam = !obstacles.contains(&Relation::Inside)
+            && world.seams.iter().any(|&(a, ra, b, rb)| {
+                obstacles[a] == Relation::Across
+                    && obstacles[b] == Relation::Across
+                    && holds_but(&lo, &hi, &world.obstacles[a], ra)
+                    && holds_but(&lo, &hi, &world.obstacles[b], rb)
+            });
         self.nodes.push(Node {
             lo,
             hi,
@@ -316,7 +322,8 @@ impl Refinement {
         self.leaves
     }
 
-    fn view(&self, id: usize) -> LeafView<'_> {
+    /// The leaf with this node id.
+    pub fn leaf(&self, id: usize) -> LeafView<'_> {
         let n = &self.nodes[id];
         LeafView {
             id,
@@ -332,7 +339,7 @@ impl Refinement {
     pub fn leaves(&self) -> impl Iterator<Item = LeafView<'_>> {
         (0..self.nodes.len())
             .filter(|&i| self.nodes[i].split.is_none())
-            .map(|i| self.view(i))
+            .map(|i| self.leaf(i))
     }
 
     /// Bisects the leaves `wanted` picks among those that are not covered
@@ -425,11 +432,6 @@ impl Refinement {
         id
     }
 
-    /// The leaf with this node id.
-    pub fn leaf(&self, id: usize) -> LeafView<'_> {
-        self.view(id)
-    }
-
     /// The tree in preorder.
     pub fn steps(&self) -> Vec<TreeStep> {
         let mut out = Vec::with_capacity(self.nodes.len());
@@ -447,24 +449,30 @@ impl Refinement {
     }
 }
 
-/// The exact rows of a polytope.
-struct ExactRows(Vec<(Vec<Frac>, Frac)>);
+/// A polytope's rows, in floating point and exactly.
+struct Rows {
+    approx: Polytope,
+    exact: Vec<(Vec<Frac>, Frac)>,
+}
 
-impl ExactRows {
-    fn of(p: &Polytope) -> ExactRows {
-        ExactRows(
-            p.h.iter()
+impl Rows {
+    fn of(p: &Polytope) -> Rows {
+        Rows {
+            approx: p.clone(),
+            exact: p
+                .h
+                .iter()
                 .zip(&p.k)
                 .map(|(row, &k)| (row.iter().map(|&a| exactly(a)).collect(), exactly(k)))
                 .collect(),
-        )
+        }
     }
 
     /// The closed interval of `t` in [0, 1] where `p + t (q - p)` lies in
     /// the polytope, or `None` when the segment misses it.
     fn interval(&self, p: &[Frac], q: &[Frac]) -> Option<(Frac, Frac)> {
         let (mut from, mut to) = (Frac::zero(), Frac::one());
-        for (row, k) in &self.0 {
+        for (row, k) in &self.exact {
             let mut at_p = -k;
             let mut slope = Frac::zero();
             for ((a, pj), qj) in row.iter().zip(p).zip(q) {
@@ -490,46 +498,31 @@ impl ExactRows {
         }
         Some((from, to))
     }
-}
 
-/// Whether the segment clearly lies inside the polytope (`Some(true)`) or
-/// clearly misses it (`Some(false)`), in floating point with its rounding
-/// error bounded; `None` when the exact test must decide. (Each row is
-/// linear along the segment, so its signs at the two ends settle it.)
-fn clearly(p: &Polytope, a: &[f64], b: &[f64]) -> Option<bool> {
-    let mut inside = true;
-    for (row, &k) in p.h.iter().zip(&p.k) {
-        let at = |y: &[f64]| {
-            let (mut value, mut scale) = (-k, k.abs());
-            for (h, v) in row.iter().zip(y) {
-                value += h * v;
-                scale += (h * v).abs();
+    /// Whether the segment clearly lies inside the polytope (`Some(true)`) or
+    /// clearly misses it (`Some(false)`), in floating point with its rounding
+    /// error bounded; `None` when the exact test must decide. (Each row is
+    /// linear along the segment, so its signs at the two ends settle it.)
+    fn clearly(&self, a: &[f64], b: &[f64]) -> Option<bool> {
+        use Ordering::{Greater, Less};
+        let p = &self.approx;
+        let mut inside = true;
+        for (row, &k) in p.h.iter().zip(&p.k) {
+            let at = |y: &[f64]| screen(row.iter().copied().zip(y.iter().copied()), k);
+            match (at(a), at(b)) {
+                (Some(Greater), Some(Greater)) => return Some(false),
+                (Some(Less), Some(Less)) => {}
+                _ => inside = false,
             }
-            let error = (row.len() + 2) as f64 * f64::EPSILON * scale + f64::MIN_POSITIVE;
-            if value > error {
-                1
-            } else if value < -error {
-                -1
-            } else {
-                0
-            }
-        };
-        match (at(a), at(b)) {
-            (1, 1) => return Some(false),
-            (-1, -1) => {}
-            _ => inside = false,
         }
+        inside.then_some(true)
     }
-    inside.then_some(true)
 }
 
 /// Exact segment queries against a world's polytopes.
 pub struct Segments {
-    obstacles: Vec<ExactRows>,
-    regions: Vec<ExactRows>,
-    /// The same in floating point, to skip the exact test where it is clear.
-    obstacle_shapes: Vec<Polytope>,
-    region_shapes: Vec<Polytope>,
+    obstacles: Vec<Rows>,
+    regions: Vec<Rows>,
     workspace: BoxRegion,
 }
 
@@ -537,14 +530,8 @@ impl Segments {
     /// The queries for a world.
     pub fn of(world: &RefineWorld) -> Segments {
         Segments {
-            obstacles: world.obstacles.iter().map(ExactRows::of).collect(),
-            regions: world
-                .regions
-                .iter()
-                .map(|(_, p)| ExactRows::of(p))
-                .collect(),
-            obstacle_shapes: world.obstacles.clone(),
-            region_shapes: world.regions.iter().map(|(_, p)| p.clone()).collect(),
+            obstacles: world.obstacles.iter().map(Rows::of).collect(),
+            regions: world.regions.iter().map(|(_, p)| Rows::of(p)).collect(),
             workspace: world.workspace.clone(),
         }
     }
@@ -556,7 +543,7 @@ impl Segments {
             return false;
         }
         let unclear: Vec<usize> = (0..self.obstacles.len())
-            .filter(|&o| clearly(&self.obstacle_shapes[o], p, q) != Some(false))
+            .filter(|&o| self.obstacles[o].clearly(p, q) != Some(false))
             .collect();
         if unclear.is_empty() {
             return true;
@@ -580,7 +567,7 @@ impl Segments {
         let mut always = always.to_vec();
         let mut unclear = Vec::new();
         for &r in across {
-            match clearly(&self.region_shapes[r], p, q) {
+            match self.regions[r].clearly(p, q) {
                 Some(true) => always.push(r),
                 Some(false) => {}
                 None => unclear.push(r),
@@ -667,10 +654,13 @@ mod tests {
     #[test]
     fn sign_falls_back_to_exact_near_zero() {
         // 0.1 * 3 - 0.3 is not 0 in binary fractions.
-        let s = exact_sign(&[(0.1, 3.0)], 0.3);
+        let s = exact_sign(std::iter::once((0.1, 3.0)), 0.3);
         let exact = exactly(0.1) * exactly(3.0) - exactly(0.3);
         assert_eq!(s, exact.cmp(&Frac::zero()));
-        assert_eq!(exact_sign(&[(0.5, 2.0)], 1.0), Ordering::Equal);
+        assert_eq!(
+            exact_sign(std::iter::once((0.5, 2.0)), 1.0),
+            Ordering::Equal
+        );
     }
 
     #[test]

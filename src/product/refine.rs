@@ -4,12 +4,13 @@
 //! (a polyline whose word is exact) and the product with the outer graph
 //! for a refutation. UNKNOWN when the budget of boxes or time runs out.
 
+use std::cmp::Ordering;
 use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 
 use super::full::{automaton_of, regions_of, search, Complex};
 use super::{DecideOptions, DecisionStats, Realizability, Refutation, UnknownReason, Witness};
-use crate::abstraction::refine::{RefineWorld, Refinement, Relation, Segments};
+use crate::abstraction::refine::{row_sign, RefineWorld, Refinement, Relation, Segments};
 use crate::spec::Problem;
 
 /// Boxes beyond which the refinement gives up (UNKNOWN).
@@ -62,19 +63,13 @@ fn split_relations(relations: &[Relation]) -> (Vec<usize>, Vec<usize>) {
 /// Whether the point lies on no boundary of the regions it may be across:
 /// its label then survives a rounding of the run near it.
 fn clear_of_boundaries(world: &RefineWorld, y: &[f64], across: &[usize]) -> bool {
-    use crate::abstraction::refine::exact_sign;
-    use std::cmp::Ordering;
     across.iter().all(|&r| {
         let p = &world.regions[r].1;
-        let signs: Vec<Ordering> = p
-            .h
-            .iter()
-            .zip(&p.k)
-            .map(|(row, &k)| {
-                let terms: Vec<(f64, f64)> = row.iter().copied().zip(y.iter().copied()).collect();
-                exact_sign(&terms, k)
-            })
-            .collect();
+        let signs: Vec<Ordering> =
+            p.h.iter()
+                .zip(&p.k)
+                .map(|(row, &k)| row_sign(row, y, k))
+                .collect();
         signs.contains(&Ordering::Greater) || !signs.contains(&Ordering::Equal)
     })
 }
