@@ -344,13 +344,10 @@ impl PlaneWorld {
     /// The world of a problem: Y, the regions its formula names (the only
     /// ones that can change its truth), in declaration order, and every obstacle.
     pub fn of(problem: &crate::spec::Problem) -> PlaneWorld {
-        let atoms = problem.formula.atoms();
         PlaneWorld {
             workspace: problem.workspace.to_polytope(),
             regions: problem
-                .regions
-                .iter()
-                .filter(|r| atoms.contains(&r.name))
+                .formula_regions()
                 .map(|r| (r.name.clone(), r.shape.to_polytope()))
                 .collect(),
             obstacles: problem

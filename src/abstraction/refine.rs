@@ -166,7 +166,6 @@ pub struct RefineWorld {
 impl RefineWorld {
     /// The world of a problem whose workspace is a box (`None` otherwise).
     pub fn of(problem: &Problem) -> Option<RefineWorld> {
-        let atoms = problem.formula.atoms();
         let obstacles: Vec<Polytope> = problem
             .obstacles
             .iter()
@@ -177,9 +176,7 @@ impl RefineWorld {
             seams: seams(&obstacles),
             obstacles,
             regions: problem
-                .regions
-                .iter()
-                .filter(|r| atoms.contains(&r.name))
+                .formula_regions()
                 .map(|r| (r.name.clone(), r.shape.to_polytope()))
                 .collect(),
         })

@@ -28,11 +28,12 @@ pub fn polyline_plan(lasso: &PolylineLasso, problem: &Problem) -> Result<Polylin
     let labels: Vec<Vec<usize>> = points.iter().map(|p| world.label(p)).collect();
     let split = lasso.prefix.len();
     let last = points.len() - 1;
-    // A step reads its ends' letters only, and stays free.
-    let clean = |a: &[f64], b: &[f64], la: &Vec<usize>, lb: &Vec<usize>| {
-        let mut expected = vec![la, lb];
+    // Whether the segment stays free and reads these letters in order,
+    // stuttering removed.
+    let reads = |a: &[f64], b: &[f64], letters: &[Vec<usize>]| {
+        let mut expected: Vec<&Vec<usize>> = letters.iter().collect();
         expected.dedup();
-        segments.is_free(a, b) && segments.full_word(a, b).iter().eq(expected.iter().copied())
+        segments.is_free(a, b) && segments.full_word(a, b).iter().eq(expected)
     };
     // Straighten: a point reading like both its neighbours moves towards
     // their middle while its two steps stay clean (the word is unchanged).
@@ -50,8 +51,8 @@ pub fn polyline_plan(lasso: &PolylineLasso, problem: &Problem) -> Result<Polylin
                     .map(|j| points[k][j] + share * (middle[j] - points[k][j]))
                     .collect();
                 if world.label(&moved) == labels[k]
-                    && clean(&points[k - 1], &moved, &labels[k - 1], &labels[k])
-                    && clean(&moved, &points[k + 1], &labels[k], &labels[k + 1])
+                    && reads(&points[k - 1], &moved, &labels[k - 1..=k])
+                    && reads(&moved, &points[k + 1], &labels[k..=k + 1])
                 {
                     points[k] = moved;
                     break;
@@ -65,13 +66,8 @@ pub fn polyline_plan(lasso: &PolylineLasso, problem: &Problem) -> Result<Polylin
     // samples, or grazed, would be missed by the run; the run stops at it.
     let certified = |i: usize, j: usize| {
         let ends = [&labels[i], &labels[j]];
-        if !(i + 1..j).all(|b| ends.contains(&&labels[b])) {
-            return false;
-        }
-        let mut expected: Vec<&Vec<usize>> = labels[i..=j].iter().collect();
-        expected.dedup();
-        let word = segments.full_word(&points[i], &points[j]);
-        segments.is_free(&points[i], &points[j]) && word.iter().eq(expected.iter().copied())
+        (i + 1..j).all(|b| ends.contains(&&labels[b]))
+            && reads(&points[i], &points[j], &labels[i..=j])
     };
     let indices: Vec<usize> = (0..points.len()).collect();
     let prefix = shortcut(&indices[..=split], 0, certified)?;

@@ -27,11 +27,15 @@ pub(super) trait Complex {
     /// The cost of entering `c`: more the lower its dimension (a trajectory
     /// that must stay on a face is fragile under rounding).
     fn cost(&self, c: usize) -> u64;
-    /// Whether `c` has less than full dimension.
-    fn is_face(&self, c: usize) -> bool;
+    /// Whether `c` has less than full dimension (none has, unless said).
+    fn is_face(&self, _c: usize) -> bool {
+        false
+    }
     /// A neighbour of higher dimension with `c`'s label whose closure holds
     /// `c`, the highest such.
-    fn deeper_twin(&self, c: usize) -> Option<usize>;
+    fn deeper_twin(&self, _c: usize) -> Option<usize> {
+        None
+    }
 }
 
 /// The box decomposition of Y.

@@ -469,15 +469,12 @@ fn reach_text(b: &BoxRegion) -> String {
 pub fn reason(verdict: &Realizability, problem: &Problem) -> String {
     match verdict {
         Realizability::Realizable(w) => {
-            let atoms = problem.formula.atoms();
             // The formula's regions the lasso passes through: for a visits
             // witness all of them (its goals), else those holding some cell.
             let points = w.cell_points();
             let parts = if w.kind == WitnessKind::Polyline { "points" } else { "cells" };
             let visited: Vec<String> = problem
-                .regions
-                .iter()
-                .filter(|r| atoms.contains(&r.name))
+                .formula_regions()
                 .filter(|r| w.kind == WitnessKind::Visits || points.iter().any(|y| r.shape.contains(y)))
                 .map(|r| r.name.clone())
                 .collect();

@@ -42,12 +42,6 @@ impl Complex for PointGraph {
     fn cost(&self, c: usize) -> u64 {
         self.cost[c]
     }
-    fn is_face(&self, _: usize) -> bool {
-        false
-    }
-    fn deeper_twin(&self, _: usize) -> Option<usize> {
-        None
-    }
 }
 
 /// The regions a leaf lies inside and those it lies across.
@@ -181,10 +175,12 @@ fn inner_graph(
             let Some(&b) = node_of.get(&leaf_b).filter(|_| leaf_b > leaf_a) else {
                 continue;
             };
-            let shared = cache.steps.entry((leaf_a, leaf_b)).or_insert_with(|| {
-                let ends = |n: usize| (graph.points[n].clone(), graph.labels[n].clone());
-                step(tree, segments, (leaf_a, &ends(a)), (leaf_b, &ends(b)))
-            });
+            let centre = |leaf: usize| cache.centres[&leaf].as_ref().expect("a node's centre");
+            let (from, to) = (centre(leaf_a), centre(leaf_b));
+            let shared = cache
+                .steps
+                .entry((leaf_a, leaf_b))
+                .or_insert_with(|| step(tree, segments, (leaf_a, from), (leaf_b, to)));
             if let Some(shared) = shared {
                 graph.adjacency[a].push(b);
                 graph.adjacency[b].push(a);
@@ -220,12 +216,6 @@ impl Complex for CoverGraph<'_> {
     }
     fn cost(&self, _: usize) -> u64 {
         1
-    }
-    fn is_face(&self, _: usize) -> bool {
-        false
-    }
-    fn deeper_twin(&self, _: usize) -> Option<usize> {
-        None
     }
 }
 

@@ -65,6 +65,13 @@ impl Problem {
         ltl::display_task(&self.formula, &self.timed)
     }
 
+    /// The regions the formula names, in declaration order: the only ones
+    /// whose truth can change the formula's (obstacles aside).
+    pub fn formula_regions(&self) -> impl Iterator<Item = &Region> + '_ {
+        let atoms = self.formula.atoms();
+        self.regions.iter().filter(move |r| atoms.contains(&r.name))
+    }
+
     /// The region names the whole task mentions, timed conjuncts included.
     pub fn task_atoms(&self) -> std::collections::BTreeSet<String> {
         let mut named = self.formula.atoms();

@@ -36,10 +36,9 @@ type BoxWorld<'a> = (
 );
 
 fn box_world(problem: &Problem) -> Option<BoxWorld<'_>> {
-    let atoms = problem.formula.atoms();
     Some((
         problem.workspace.as_box()?,
-        boxes_of(problem.regions.iter().filter(|r| atoms.contains(&r.name)))?,
+        boxes_of(problem.formula_regions())?,
         boxes_of(problem.obstacles.iter())?,
     ))
 }

@@ -80,16 +80,10 @@ impl Rows {
 
     /// Whether every row but `skip` holds on the whole closed box.
     fn holds_on_box_but(&self, lo: &[R], hi: &[R], skip: usize) -> bool {
-        self.0.iter().enumerate().all(|(r, (a, c))| {
-            r == skip || {
-                let most: R = a
-                    .iter()
-                    .enumerate()
-                    .map(|(j, x)| x * if x.is_negative() { &lo[j] } else { &hi[j] })
-                    .sum();
-                most <= *c
-            }
-        })
+        self.0
+            .iter()
+            .enumerate()
+            .all(|(r, (a, c))| r == skip || extremes(a, lo, hi).1 <= *c)
     }
 
     /// How the closed box lies against the polytope: 1 inside, -1 outside
@@ -97,16 +91,7 @@ impl Rows {
     fn against(&self, lo: &[R], hi: &[R]) -> i8 {
         let mut inside = true;
         for (a, c) in &self.0 {
-            let (mut least, mut most) = (R::zero(), R::zero());
-            for (j, x) in a.iter().enumerate() {
-                let (small, large) = if x.is_negative() {
-                    (&hi[j], &lo[j])
-                } else {
-                    (&lo[j], &hi[j])
-                };
-                least += x * small;
-                most += x * large;
-            }
+            let (least, most) = extremes(a, lo, hi);
             if least > *c {
                 return -1;
             }
@@ -114,6 +99,21 @@ impl Rows {
         }
         i8::from(inside)
     }
+}
+
+/// The smallest and the largest value of `a . y` over the closed box.
+fn extremes(a: &[R], lo: &[R], hi: &[R]) -> (R, R) {
+    let (mut least, mut most) = (R::zero(), R::zero());
+    for (j, x) in a.iter().enumerate() {
+        let (small, large) = if x.is_negative() {
+            (&hi[j], &lo[j])
+        } else {
+            (&lo[j], &hi[j])
+        };
+        least += x * small;
+        most += x * large;
+    }
+    (least, most)
 }
 
 fn point(y: &[f64], d: usize) -> Option<Vec<R>> {
@@ -125,11 +125,8 @@ fn point(y: &[f64], d: usize) -> Option<Vec<R>> {
 
 /// The formula's regions, with their rows.
 fn named_regions(problem: &Problem) -> Option<Vec<(String, Rows)>> {
-    let atoms = problem.formula.atoms();
     problem
-        .regions
-        .iter()
-        .filter(|r| atoms.contains(&r.name))
+        .formula_regions()
         .map(|r| Some((r.name.clone(), Rows::of(&r.shape.to_polytope())?)))
         .collect()
 }

@@ -215,9 +215,7 @@ pub(super) fn verify_lasso(problem: &Problem, lasso: &PlaneLasso) -> Result<(), 
             .collect()
     }
     let obstacles = named_rows(problem.obstacles.iter()).ok_or_else(unreadable)?;
-    let atoms = problem.formula.atoms();
-    let regions = named_rows(problem.regions.iter().filter(|r| atoms.contains(&r.name)))
-        .ok_or_else(unreadable)?;
+    let regions = named_rows(problem.formula_regions()).ok_or_else(unreadable)?;
     let cells: Vec<Hull> = lasso
         .prefix
         .iter()
@@ -366,11 +364,8 @@ pub(super) fn realizable(problem: &Problem) -> Option<bool> {
         .iter()
         .map(|o| sides_of(&o.shape))
         .collect::<Option<_>>()?;
-    let atoms: BTreeSet<String> = problem.formula.atoms();
     let regions: Vec<(&str, Vec<Side>)> = problem
-        .regions
-        .iter()
-        .filter(|r| atoms.contains(&r.name))
+        .formula_regions()
         .map(|r| Some((r.name.as_str(), sides_of(&r.shape)?)))
         .collect::<Option<_>>()?;
     let lines = arrangement.lines;
