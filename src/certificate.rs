@@ -37,39 +37,51 @@ pub struct Witness {
 }
 
 impl Witness {
-    /// A lasso of box cells, each inside or outside every region.
-    pub fn of_cells(prefix: Vec<Cell>, cycle: Vec<Cell>) -> Witness {
+    /// An empty witness of this kind, for the constructors to fill.
+    fn of_kind(kind: WitnessKind) -> Witness {
         Witness {
-            kind: WitnessKind::Cells,
-            prefix,
-            cycle,
+            kind,
+            prefix: Vec::new(),
+            cycle: Vec::new(),
             visits: Vec::new(),
             plane: None,
             polyline: None,
+        }
+    }
+
+    /// A lasso of box cells, each inside or outside every region.
+    pub fn of_cells(prefix: Vec<Cell>, cycle: Vec<Cell>) -> Witness {
+        Witness {
+            prefix,
+            cycle,
+            ..Witness::of_kind(WitnessKind::Cells)
+        }
+    }
+
+    /// A lasso of box cells for a reach-or-recur formula, with the
+    /// positions of its visits.
+    pub fn of_visits(prefix: Vec<Cell>, cycle: Vec<Cell>, visits: Vec<usize>) -> Witness {
+        Witness {
+            prefix,
+            cycle,
+            visits,
+            ..Witness::of_kind(WitnessKind::Visits)
         }
     }
 
     /// A lasso of plane cells with exact vertices.
     pub fn of_plane(prefix: Vec<ExactCell>, cycle: Vec<ExactCell>) -> Witness {
         Witness {
-            kind: WitnessKind::Plane,
-            prefix: Vec::new(),
-            cycle: Vec::new(),
-            visits: Vec::new(),
             plane: Some(Box::new(PlaneLasso { prefix, cycle })),
-            polyline: None,
+            ..Witness::of_kind(WitnessKind::Plane)
         }
     }
 
     /// A polyline lasso of points.
     pub fn of_polyline(prefix: Vec<Vec<f64>>, cycle: Vec<Vec<f64>>) -> Witness {
         Witness {
-            kind: WitnessKind::Polyline,
-            prefix: Vec::new(),
-            cycle: Vec::new(),
-            visits: Vec::new(),
-            plane: None,
             polyline: Some(Box::new(PolylineLasso { prefix, cycle })),
+            ..Witness::of_kind(WitnessKind::Polyline)
         }
     }
 

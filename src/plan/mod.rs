@@ -136,6 +136,16 @@ pub enum PlanError {
     Uncertified(usize),
 }
 
+/// Whether every letter between the first and the last is one of those
+/// two: a shortcut may skip only such waypoints, since a visit passed
+/// between two samples, or grazed, would be missed by the run.
+pub(crate) fn skips_only_ends<T: PartialEq>(letters: &[T]) -> bool {
+    match letters {
+        [first, between @ .., last] => between.iter().all(|l| l == first || l == last),
+        _ => true,
+    }
+}
+
 /// The waypoints of `part` that a run needs: from each, the farthest one
 /// joined to it by a segment `fine(a, c)` accepts (found by doubling, then
 /// halving: a guide, since every jump taken is checked), or the next one.

@@ -191,8 +191,9 @@ fn clip_empty(points: &[Point], poly: &Polytope) -> Option<bool> {
     Some(false)
 }
 
-/// A box around `y` inside the cell (so inside every region holding it), for a visit a blend must pass through; an empty box when none
-/// fits (the run then stops there).
+/// A box around `y` inside the cell (so inside every region holding it),
+/// for a visit a blend must pass through; an empty box when none fits (the
+/// run then stops there).
 fn visit_box(cell: &[Point], y: [f64; 2]) -> BoxRegion {
     for half in [0.5, 0.1, 1e-2, 1e-4, 1e-6] {
         let lo = [y[0] - half, y[1] - half];
@@ -330,12 +331,10 @@ pub fn plane_polyline(
         .iter()
         .position(|(k, _)| *k == split)
         .expect("kept above");
-    // A skipped waypoint must read like one end: a visit passed between
-    // two samples would be missed by the run.
     let shortcut = |part: &[(usize, [f64; 2])], first: usize| {
         super::shortcut(part, first, |a, c| {
-            let ends = [&labels[part[a].0], &labels[part[c].0]];
-            (a + 1..c).all(|b| ends.contains(&&labels[part[b].0]))
+            let letters: Vec<&Vec<usize>> = part[a..=c].iter().map(|(k, _)| &labels[*k]).collect();
+            super::skips_only_ends(&letters)
                 && certified(&part[a].1, &part[c].1, part[a].0, part[c].0)
         })
     };

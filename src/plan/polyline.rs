@@ -1,7 +1,9 @@
 //! The plan of a polyline witness (a world of polytopes outside the plane):
 //! its points, straightened where a longer segment is certified exactly.
 
-use super::{shortcut, Corridor, PlanError, Polyline, SegmentCertificate, Waypoint};
+use super::{
+    shortcut, skips_only_ends, Corridor, PlanError, Polyline, SegmentCertificate, Waypoint,
+};
 use crate::abstraction::refine::{RefineWorld, Segments};
 use crate::certificate::PolylineLasso;
 use crate::spec::Problem;
@@ -62,12 +64,8 @@ pub fn polyline_plan(lasso: &PolylineLasso, problem: &Problem) -> Result<Polylin
     }
     // The segment from point i to point j reads the letters of the points
     // between, stuttering removed (each step of a witness reads its ends).
-    // A skipped point must read like one end: a visit passed between two
-    // samples, or grazed, would be missed by the run; the run stops at it.
     let certified = |i: usize, j: usize| {
-        let ends = [&labels[i], &labels[j]];
-        (i + 1..j).all(|b| ends.contains(&&labels[b]))
-            && reads(&points[i], &points[j], &labels[i..=j])
+        skips_only_ends(&labels[i..=j]) && reads(&points[i], &points[j], &labels[i..=j])
     };
     let indices: Vec<usize> = (0..points.len()).collect();
     let prefix = shortcut(&indices[..=split], 0, certified)?;

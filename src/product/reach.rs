@@ -1,13 +1,11 @@
 //! Reach-or-recur formulas on the reach-mode decomposition.
 
-use std::collections::VecDeque;
+use std::collections::{HashMap, VecDeque};
 
 use super::route::{
     leg, leg_length, nearest_neighbour, shortest_open_path, two_opt, Station, EXACT_PATH_POINTS,
 };
-use super::{
-    DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness, WitnessKind,
-};
+use super::{DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness};
 use crate::abstraction::{
     decompose, uncovered_point, AbstractionError, Cell, CellComplex, DecomposeOptions, Mode,
 };
@@ -461,22 +459,27 @@ fn lasso(
             tour[1..].reverse();
         }
     }
+    // Legs to recurring visits, each routed once: the exact order below
+    // weighs them, and the lasso is made of them.
+    let from_cell = reach_order.last().map_or(start_cell, |&k| reach[k].cell);
+    let mut legs: HashMap<(usize, usize), Option<Vec<Cell>>> = HashMap::new();
+    let mut leg_to = |from: usize, k: usize| {
+        legs.entry((from, k))
+            .or_insert_with(|| leg(complex, from, &recur[k]))
+            .clone()
+    };
     // Every goal is first seen along the open path: order it exactly by
     // the lengths of the legs themselves (around obstacles, not straight),
     // where that is shorter than the tour's.
     if (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
-        let from_cell = reach_order.last().map_or(start_cell, |&k| reach[k].cell);
         let n = recur.len();
-        let length = |from: usize, from_point: &[f64], to: &Station| {
-            leg(complex, from, to).map_or(f64::INFINITY, |steps| leg_length(from_point, &steps))
+        let mut length = |from: usize, from_point: &[f64], k: usize| {
+            leg_to(from, k).map_or(f64::INFINITY, |steps| leg_length(from_point, &steps))
         };
-        let first: Vec<f64> = recur
-            .iter()
-            .map(|to| length(from_cell, &last_reach, to))
-            .collect();
+        let first: Vec<f64> = (0..n).map(|k| length(from_cell, &last_reach, k)).collect();
         let between: Vec<Vec<f64>> = recur
             .iter()
-            .map(|a| recur.iter().map(|b| length(a.cell, &a.point, b)).collect())
+            .map(|a| (0..n).map(|k| length(a.cell, &a.point, k)).collect())
             .collect();
         let open = |order: &[usize]| -> f64 {
             first[order[0]] + order.windows(2).map(|w| between[w[0]][w[1]]).sum::<f64>()
@@ -490,14 +493,15 @@ fn lasso(
     let mut prefix = vec![point_cell(start)];
     let mut visits = Vec::new();
     let mut here = start_cell;
-    let mut stations: Vec<&Station> = reach_order.iter().map(|&k| &reach[k]).collect();
-    if let Some(&k) = tour.first() {
-        stations.push(&recur[k]);
-    }
-    for s in stations {
+    for s in reach_order.iter().map(|&k| &reach[k]) {
         prefix.extend(leg(complex, here, s)?);
         visits.push(prefix.len() - 1);
         here = s.cell;
+    }
+    if let Some(&k) = tour.first() {
+        prefix.extend(leg_to(here, k)?);
+        visits.push(prefix.len() - 1);
+        here = recur[k].cell;
     }
     let mut cycle = Vec::new();
     if tour.len() <= 1 {
@@ -506,20 +510,13 @@ fn lasso(
         visits.push(prefix.len());
     } else {
         for k in 0..tour.len() {
-            let to = &recur[tour[(k + 1) % tour.len()]];
-            cycle.extend(leg(complex, here, to)?);
+            let to = tour[(k + 1) % tour.len()];
+            cycle.extend(leg_to(here, to)?);
             visits.push(prefix.len() + cycle.len() - 1);
-            here = to.cell;
+            here = recur[to].cell;
         }
     }
-    Some(Witness {
-        polyline: None,
-        kind: WitnessKind::Visits,
-        plane: None,
-        prefix,
-        cycle,
-        visits,
-    })
+    Some(Witness::of_visits(prefix, cycle, visits))
 }
 
 #[cfg(test)]
