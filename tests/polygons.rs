@@ -14,6 +14,9 @@ use chainsynth::synth::{synthesize, SynthOptions};
 use chainsynth::verify::{plane_realizable, verify_certificate, CertificateCheck};
 use proptest::prelude::*;
 
+mod common;
+use common::{checked_after_round_trip, run_fault};
+
 fn parse(src: &str) -> Problem {
     spec::parse("polygons.spec", src).unwrap_or_else(|e| panic!("{}\n{src}", e.render_plain()))
 }
@@ -223,10 +226,19 @@ impl World {
 
 fn certificate_holds(p: &Problem) -> (Verdict, CertificateCheck) {
     let (verdict, _) = decide(p, &DecideOptions::default());
-    let cert = Certificate::new(p, &verdict);
-    let text = serde_json::to_string(&cert).expect("serialises");
-    let back: Certificate = serde_json::from_str(&text).expect("reads back");
-    (verdict.verdict(), verify_certificate(p, &back))
+    (verdict.verdict(), checked_after_round_trip(p, &verdict))
+}
+
+/// Asserts that `p` is proven realizable, with a valid certificate and a
+/// verified run.
+fn realizable_with_a_verified_run(p: &Problem) {
+    let (verdict, check) = certificate_holds(p);
+    assert_eq!(
+        (verdict, &check),
+        (Verdict::Realizable, &CertificateCheck::Valid)
+    );
+    let run = synthesize(p, &SynthOptions::default());
+    assert!(run.verified(), "{:?}", run.failure);
 }
 
 /// The world extruded along a third axis over [-10, 10]: every shape spans
@@ -285,23 +297,16 @@ proptest! {
         let oracle = plane_realizable(&p).expect("the arrangement is small");
         let options = DecideOptions { max_cells: REFINE_CELLS, ..DecideOptions::default() };
         for q in [p.clone(), prism(&p)] {
-            let (verdict, _) = decide_by_refinement(&q, &options);
-            let cert = Certificate::new(&q, &verdict);
-            let back: Certificate =
-                serde_json::from_str(&serde_json::to_string(&cert).expect("serialises")).expect("reads back");
-            let verdict = verdict.verdict();
+            let (answer, _) = decide_by_refinement(&q, &options);
+            let verdict = answer.verdict();
             if verdict == Verdict::Unknown {
                 continue;
             }
             prop_assert_eq!(oracle, verdict == Verdict::Realizable, "{}D: {}", q.dims, w.spec());
-            prop_assert_eq!(verify_certificate(&q, &back), CertificateCheck::Valid, "{}D: {}", q.dims, w.spec());
+            prop_assert_eq!(checked_after_round_trip(&q, &answer), CertificateCheck::Valid, "{}D: {}", q.dims, w.spec());
             if q.dims == 3 && verdict == Verdict::Realizable {
-                let mut synth = SynthOptions::default();
-                synth.decide.max_cells = REFINE_CELLS;
-                let run = synthesize(&q, &synth);
-                prop_assert!(run.failure.is_none(), "{:?}\n{}", run.failure, w.spec());
-                let check = run.check.expect("simulated");
-                prop_assert!(check.passed() && check.formula_holds == Some(true), "{}", w.spec());
+                let fault = run_fault(&q, REFINE_CELLS);
+                prop_assert!(fault.is_none(), "{:?}\n{}", fault, w.spec());
             }
         }
     }
@@ -319,10 +324,8 @@ proptest! {
         let oracle = plane_realizable(&p).expect("the arrangement is small");
         prop_assert_eq!(oracle, verdict == Verdict::Realizable, "{}", w.spec());
         if verdict == Verdict::Realizable {
-            let run = synthesize(&p, &SynthOptions::default());
-            prop_assert!(run.failure.is_none(), "{:?}\n{}", run.failure, w.spec());
-            let check = run.check.expect("simulated");
-            prop_assert!(check.passed() && check.formula_holds == Some(true), "{}", w.spec());
+            let fault = run_fault(&p, DecideOptions::default().max_cells);
+            prop_assert!(fault.is_none(), "{:?}\n{}", fault, w.spec());
         }
     }
 }
@@ -375,14 +378,7 @@ fn a_zero_width_goal_on_a_slanted_seam_is_decided_and_a_start_on_an_edge_is_free
         (Verdict::Unrealizable, &CertificateCheck::Valid)
     );
     // Beyond the seam's end, touching the obstacles' corner only.
-    let p = between_triangles(4.0, 6.0);
-    let (verdict, check) = certificate_holds(&p);
-    assert_eq!(
-        (verdict, &check),
-        (Verdict::Realizable, &CertificateCheck::Valid)
-    );
-    let run = synthesize(&p, &SynthOptions::default());
-    assert!(run.verified(), "{:?}", run.failure);
+    realizable_with_a_verified_run(&between_triangles(4.0, 6.0));
 }
 
 #[test]
@@ -482,13 +478,7 @@ fn a_diamond_workspace_with_a_point_goal_and_an_empty_obstacle() {
          init [0, 0]
          spec G F p & G F half",
     );
-    let (verdict, check) = certificate_holds(&p);
-    assert_eq!(
-        (verdict, &check),
-        (Verdict::Realizable, &CertificateCheck::Valid)
-    );
-    let run = synthesize(&p, &SynthOptions::default());
-    assert!(run.verified(), "{:?}", run.failure);
+    realizable_with_a_verified_run(&p);
     // The point goal moved into the triangle cannot be visited.
     let covered = parse(
         "system { dims 2  order 1  input box [-1, 1]^2  period 0.05 }

@@ -13,32 +13,34 @@ use chainsynth::synth::{synthesize, SynthOptions};
 use chainsynth::verify::{verify_certificate, CertificateCheck};
 use proptest::prelude::*;
 
+mod common;
+use common::{checked_after_round_trip, run_fault};
+
 fn read(path: &str) -> Problem {
     let text = std::fs::read_to_string(path).expect("the spec exists");
     spec::parse(path, &text).unwrap_or_else(|e| panic!("{}", e.render_plain()))
 }
 
-fn certificate(p: &Problem) -> Certificate {
-    let (verdict, _) = decide(p, &DecideOptions::default());
-    Certificate::new(p, &verdict)
+/// The spec at `path` and its certificate, which must prove `expected`
+/// and verify.
+fn proven(path: &str, expected: Verdict) -> (Problem, Certificate) {
+    let p = read(path);
+    let (verdict, _) = decide(&p, &DecideOptions::default());
+    let cert = Certificate::new(&p, &verdict);
+    assert_eq!(cert.verdict, expected);
+    assert_eq!(verify_certificate(&p, &cert), CertificateCheck::Valid);
+    (p, cert)
 }
 
 #[test]
 fn a_ramp_in_space_has_a_verified_polyline_and_a_verified_run() {
-    let p = read("specs/polytope-3d.spec");
-    let cert = certificate(&p);
-    assert_eq!(cert.verdict, Verdict::Realizable);
-    assert_eq!(verify_certificate(&p, &cert), CertificateCheck::Valid);
-    let run = synthesize(&p, &SynthOptions::default());
-    assert!(run.failure.is_none(), "{:?}", run.failure);
-    let check = run.check.expect("simulated");
-    assert!(check.passed() && check.formula_holds == Some(true));
+    let (p, _) = proven("specs/polytope-3d.spec", Verdict::Realizable);
+    assert_eq!(run_fault(&p, DecideOptions::default().max_cells), None);
 }
 
 #[test]
 fn a_tampered_polyline_is_invalid() {
-    let p = read("specs/polytope-3d.spec");
-    let cert = certificate(&p);
+    let (p, cert) = proven("specs/polytope-3d.spec", Verdict::Realizable);
     let tampered = |change: &dyn Fn(&mut chainsynth::certificate::PolylineLasso)| {
         let mut c = cert.clone();
         change(
@@ -65,10 +67,7 @@ fn a_tampered_polyline_is_invalid() {
 
 #[test]
 fn a_slanted_wall_in_space_is_refuted_by_a_cover_and_a_tampered_cover_is_invalid() {
-    let p = read("specs/slanted-wall-3d.spec");
-    let cert = certificate(&p);
-    assert_eq!(cert.verdict, Verdict::Unrealizable);
-    assert_eq!(verify_certificate(&p, &cert), CertificateCheck::Valid);
+    let (p, cert) = proven("specs/slanted-wall-3d.spec", Verdict::Unrealizable);
     let Some(Refutation::Cover { leaves, tree }) = cert.refutation.clone() else {
         panic!("a cover refutation: {:?}", cert.refutation.map(|_| ()));
     };
@@ -104,10 +103,7 @@ fn a_slanted_wall_in_space_is_refuted_by_a_cover_and_a_tampered_cover_is_invalid
 
 #[test]
 fn wall_pieces_touching_exactly_in_space_block_and_a_gap_breaks_their_cover() {
-    let p = read("specs/seam-wall-3d.spec");
-    let cert = certificate(&p);
-    assert_eq!(cert.verdict, Verdict::Unrealizable);
-    assert_eq!(verify_certificate(&p, &cert), CertificateCheck::Valid);
+    let (p, cert) = proven("specs/seam-wall-3d.spec", Verdict::Unrealizable);
     // The second piece moved off the seam by one part in 10^9: the pieces
     // no longer cover it together, and the same boxes let a run through.
     let mut gap = p.clone();
@@ -189,17 +185,11 @@ proptest! {
         let (verdict, _) = decide_by_refinement(&polytopes, &options);
         if !matches!(verdict, Realizability::Unknown(_)) {
             prop_assert_eq!(verdict.verdict(), oracle.verdict(), "{}", text);
-            let cert = Certificate::new(&polytopes, &verdict);
-            let back: Certificate = serde_json::from_str(&serde_json::to_string(&cert).expect("serialises")).expect("reads back");
-            prop_assert_eq!(verify_certificate(&polytopes, &back), CertificateCheck::Valid, "{}", text);
+            prop_assert_eq!(checked_after_round_trip(&polytopes, &verdict), CertificateCheck::Valid, "{}", text);
         }
         if matches!(verdict, Realizability::Realizable(_)) {
-            let mut synth = SynthOptions::default();
-            synth.decide.max_cells = 20_000;
-            let run = synthesize(&polytopes, &synth);
-            prop_assert!(run.failure.is_none(), "{:?}\n{}", run.failure, text);
-            let check = run.check.expect("simulated");
-            prop_assert!(check.passed() && check.formula_holds == Some(true), "{}", text);
+            let fault = run_fault(&polytopes, 20_000);
+            prop_assert!(fault.is_none(), "{:?}\n{}", fault, text);
         }
     }
 }

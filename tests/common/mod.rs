@@ -238,3 +238,35 @@ pub fn chainsynth(args: &[&str]) -> std::process::Output {
         .output()
         .unwrap()
 }
+
+/// The certificate of an answer, written as JSON and read back, checked by verify.
+pub fn checked_after_round_trip(
+    p: &chainsynth::spec::Problem,
+    verdict: &chainsynth::product::Realizability,
+) -> chainsynth::verify::CertificateCheck {
+    let cert = chainsynth::certificate::Certificate::new(p, verdict);
+    let text = serde_json::to_string(&cert).expect("serialises");
+    let back = serde_json::from_str(&text).expect("reads back");
+    chainsynth::verify::verify_certificate(p, &back)
+}
+
+/// What is wrong with the run synthesized for `p` (deciding with at most
+/// `max_cells` cells): a failure, a violation or a formula that does not
+/// hold on it; `None` for a verified run.
+pub fn run_fault(p: &chainsynth::spec::Problem, max_cells: usize) -> Option<String> {
+    let mut options = chainsynth::synth::SynthOptions::default();
+    options.decide.max_cells = max_cells;
+    let run = chainsynth::synth::synthesize(p, &options);
+    if let Some(failure) = &run.failure {
+        return Some(format!("{failure:?}"));
+    }
+    let Some(check) = &run.check else {
+        return Some("the run was not simulated".into());
+    };
+    (!(check.passed() && check.formula_holds == Some(true))).then(|| {
+        format!(
+            "violations {:?}, formula holds {:?}",
+            check.violations, check.formula_holds
+        )
+    })
+}
