@@ -181,7 +181,6 @@ pub(super) fn shortest_open_path(
     if n == 0 || n > EXACT_PATH_POINTS {
         return None;
     }
-    let d = between;
     let full = (1usize << n) - 1;
     // cost[set][last]: the shortest path from the origin through `set`, ending at `last`.
     let mut cost = vec![vec![f64::INFINITY; n]; 1 << n];
@@ -199,7 +198,7 @@ pub(super) fn shortest_open_path(
                 if set >> next & 1 == 1 {
                     continue;
                 }
-                let (wider, through) = (set | 1 << next, here + d(last, next));
+                let (wider, through) = (set | 1 << next, here + between(last, next));
                 if through < cost[wider][next] {
                     cost[wider][next] = through;
                     from[wider][next] = last;
