@@ -7,6 +7,10 @@
 //! least the distance D_j from the start to the goal; from rest with
 //! |u_j| <= u_max that takes at least (r! D_j / u_max)^(1/r). The bound is
 //! the largest of these over goals (it ignores obstacles and ordering).
+//!
+//! `SYNTH_SETS=mc-small,dense` runs only those sets; `SYNTH_DETAIL=FILE`
+//! writes one row per instance (set, file, order, dims, goals, first cycle,
+//! bound, motion) as tab-separated values, for finding the slow ones.
 
 mod common;
 use common::median;
@@ -71,7 +75,18 @@ fn lqr_table() {
 }
 
 fn main() {
-    lqr_table();
+    let only: Option<Vec<String>> = std::env::var("SYNTH_SETS")
+        .ok()
+        .map(|s| s.split(',').map(str::to_string).collect());
+    let mut detail = std::env::var_os("SYNTH_DETAIL").map(|path| {
+        let mut file = std::fs::File::create(path).expect("SYNTH_DETAIL is writable");
+        use std::io::Write;
+        writeln!(file, "set\tfile\torder\tdims\tgoals\tfirst\tbound\tmotion").unwrap();
+        file
+    });
+    if only.is_none() {
+        lqr_table();
+    }
     let root = common::data_root().join("instances");
     println!(
         "{:<16} {:>4} {:>12} {:>12} {:>12} {:>12} {:>10} {:>8}",
@@ -84,7 +99,10 @@ fn main() {
         "scale-order",
         "scale-goals",
         "scale-obstacles",
-    ] {
+    ]
+    .into_iter()
+    .filter(|set| only.as_ref().is_none_or(|o| o.iter().any(|s| s == set)))
+    {
         let labels = std::fs::read_to_string(root.join(set).join("labels.csv")).unwrap();
         let (mut synth_ms, mut sim_ms, mut first, mut bounds, mut ratios) =
             (vec![], vec![], vec![], vec![], vec![]);
@@ -132,6 +150,16 @@ fn main() {
                 }
                 if t <= 30.0 {
                     within += 1;
+                }
+                if let Some(file_out) = detail.as_mut() {
+                    use std::io::Write;
+                    let goals = p.formula_regions().count();
+                    writeln!(
+                        file_out,
+                        "{set}\t{file}\t{}\t{}\t{goals}\t{t:.2}\t{lb:.2}\t{:?}",
+                        p.order, p.dims, full.motion
+                    )
+                    .unwrap();
                 }
             }
         }

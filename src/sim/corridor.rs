@@ -448,13 +448,25 @@ pub(super) fn corridor_reference(
             }
         }
     }
-    let block = choose_block(stages, &corners, &per_leg, bound, chain);
-    let solve = |counts: &[usize]| solve_all(stages, cycle_start, counts, &block, chain);
+    // Coarse blocks solve fast but hold inputs long; finer ones are tried
+    // where coarse ones find no motion at all.
+    let blockings: Vec<Blocking> = std::iter::successors(
+        Some(choose_blocking(stages, &corners, &per_leg, bound, chain)),
+        Blocking::halved,
+    )
+    .collect();
+    let solve = |counts: &[usize], level: usize| {
+        solve_all(stages, cycle_start, counts, &blockings[level], chain)
+    };
     [whole, per_leg]
         .iter()
-        .filter_map(|weights| fastest_counts(weights, chain.deadline, &|c| solve(c).is_some()))
-        .min_by_key(|counts| counts.iter().sum::<usize>())
-        .and_then(|counts| solve(&counts))
+        .filter_map(|weights| {
+            fastest_counts(weights, chain.deadline, blockings.len(), &|c, level| {
+                solve(c, level).is_some()
+            })
+        })
+        .min_by_key(|(counts, _)| counts.iter().sum::<usize>())
+        .and_then(|(counts, level)| solve(&counts, level))
 }
 
 /// The legs `part` of the corners' polyline split into runs in which axis
@@ -517,14 +529,16 @@ fn along_one_move(legs: &[f64], bound: f64, chain: &Chain) -> Vec<f64> {
         .collect()
 }
 
-/// The fewest block counts found from `weights` (steps per stage): the
-/// weights scaled down by bisection from where they solve, then each stage
-/// trimmed alone as far as the others allow.
+/// The fewest block counts found from `weights` (steps per stage), and the
+/// level of blocking (of `levels`, coarsest first) they solve with: the
+/// weights scaled down by bisection from where they first solve, then each
+/// stage trimmed alone as far as the others allow.
 fn fastest_counts(
     weights: &[f64],
     deadline: std::time::Instant,
-    feasible: &dyn Fn(&[usize]) -> bool,
-) -> Option<Vec<usize>> {
+    levels: usize,
+    feasible: &dyn Fn(&[usize], usize) -> bool,
+) -> Option<(Vec<usize>, usize)> {
     let scaled = |scale: f64| -> Option<Vec<usize>> {
         // The closing stage's last block end is the cycle's first again.
         // Sizes are checked in floating point before any count is made.
@@ -535,14 +549,25 @@ fn fastest_counts(
         let total: f64 = steps.iter().sum();
         (total <= MAX_PLANNED_SAMPLES as f64).then(|| steps.iter().map(|&n| n as usize).collect())
     };
-    let (mut counts, mut high) = [1.0, 1.5, 2.5]
-        .into_iter()
-        .find_map(|scale| scaled(scale).filter(|c| feasible(c)).map(|c| (c, scale)))?;
+    // A blocking that needs much more time than rest to rest is too coarse:
+    // the finest one is the last resort.
+    let (mut counts, mut high, level) = (0..levels).find_map(|level| {
+        let scales: &[f64] = if level + 1 == levels {
+            &[1.0, 1.5, 2.5]
+        } else {
+            &[1.0, 1.5]
+        };
+        scales.iter().find_map(|&scale| {
+            let counts = scaled(scale).filter(|c| feasible(c, level))?;
+            Some((counts, scale, level))
+        })
+    })?;
+    let feasible = |counts: &[usize]| feasible(counts, level);
     let mut low = 0.0;
     let late = || std::time::Instant::now() > deadline;
     for _ in 0..BISECTION_STEPS {
         if late() {
-            return Some(counts);
+            return Some((counts, level));
         }
         let middle = 0.5 * (low + high);
         match scaled(middle).filter(|c| feasible(c)) {
@@ -556,7 +581,7 @@ fn fastest_counts(
     for s in 0..counts.len() {
         for share in TRIM_SHARES {
             if late() {
-                return Some(counts);
+                return Some((counts, level));
             }
             let mut trial = counts.clone();
             trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
@@ -566,7 +591,7 @@ fn fastest_counts(
             counts = trial;
         }
     }
-    Some(counts)
+    Some((counts, level))
 }
 
 /// Shares of a stage's time tried when trimming stages one by one.
@@ -575,26 +600,27 @@ const TRIM_SHARES: [f64; 2] = [0.5, 0.5];
 /// The program's samples, at most this many (block ends) when blocks are used.
 const PROGRAM_SAMPLES: f64 = 120.0;
 
-/// Blocks for the program: as long as keeps it near [`PROGRAM_SAMPLES`]
-/// samples, shortened while the margin they need would not fit in every
-/// stage; single samples when a stage has an axis of zero width (a face must
-/// be hit exactly).
-fn choose_block(
+/// Blocks for the program, per stage as long as keeps the program near
+/// [`PROGRAM_SAMPLES`] samples, shortened while the margin they need would
+/// not fit in that stage's box; single samples in a stage with an axis of
+/// zero width (a face must be hit exactly). A narrow stage so costs samples
+/// only where it is, not along the whole corridor.
+fn choose_blocking(
     stages: &[Stage],
     corners: &[Vec<f64>],
     weights: &[f64],
     bound: f64,
     chain: &Chain,
-) -> Block {
+) -> Blocking {
     let r = chain.order;
-    let narrowest = stages[1..]
-        .iter()
-        .flat_map(|s| [&s.inner, &s.exit])
-        .flat_map(|b| (0..b.dims()).map(|j| b.hi[j] - b.lo[j]))
-        .fold(f64::INFINITY, f64::min);
     let total: f64 = weights.iter().sum();
-    if !(narrowest > 0.0 && total.is_finite()) {
-        return Block::single(r);
+    let single = Blocking {
+        lengths: vec![1; stages.len()],
+        margins: vec![0.0, 0.0],
+        state_bounds: vec![f64::INFINITY; r],
+    };
+    if !total.is_finite() {
+        return single;
     }
     // Bounds on the derivatives: twice the peaks of a rest-to-rest move
     // along the longest leg, which the program's motions rarely exceed.
@@ -613,13 +639,70 @@ fn choose_block(
             }
         }
     }
-    let mut steps = ((total / PROGRAM_SAMPLES).ceil() as usize).max(1);
-    loop {
-        let block = Block::of(steps, &peaks, bound, chain.dt);
-        if steps == 1 || 2.0 * block.margin < narrowest / 4.0 {
-            return block;
+    let longest_block = ((total / PROGRAM_SAMPLES).ceil() as usize).max(1);
+    let blocks: Vec<Block> = (0..=longest_block)
+        .map(|steps| Block::of(steps.max(1), &peaks, bound, chain.dt))
+        .collect();
+    let lengths: Vec<usize> = stages
+        .iter()
+        .map(|stage| {
+            let narrowest = [&stage.inner, &stage.entry]
+                .into_iter()
+                .flat_map(|b| (0..b.dims()).map(|j| b.hi[j] - b.lo[j]))
+                .fold(f64::INFINITY, f64::min);
+            let mut steps = longest_block;
+            while steps > 1 && 2.0 * blocks[steps].margin >= narrowest / 4.0 {
+                steps /= 2;
+            }
+            if narrowest > 0.0 {
+                steps
+            } else {
+                1
+            }
+        })
+        .collect();
+    let longest_used = lengths.iter().copied().max().unwrap_or(1);
+    if longest_used == 1 {
+        return single;
+    }
+    Blocking {
+        lengths,
+        margins: blocks[..=longest_used].iter().map(|b| b.margin).collect(),
+        state_bounds: blocks[longest_used].state_bounds.clone(),
+    }
+}
+
+/// How the program's samples are spread: per stage the longest block in it,
+/// and per block length how far the samples inside stray from its chord.
+/// Every stage's first and last blocks are single samples, so the boxes
+/// where the corridor passes from one stage to the next need no margin.
+#[derive(Clone, Debug, PartialEq)]
+struct Blocking {
+    /// Per stage, the longest block inside it.
+    lengths: Vec<usize>,
+    /// Per block length (index), its margin.
+    margins: Vec<f64>,
+    /// Per state index, the bound kept at block ends (infinite: none).
+    state_bounds: Vec<f64>,
+}
+
+impl Blocking {
+    /// Every stage's blocks half as long; `None` when all are single.
+    fn halved(&self) -> Option<Blocking> {
+        if self.lengths.iter().all(|&n| n == 1) {
+            return None;
         }
-        steps /= 2;
+        let lengths: Vec<usize> = self.lengths.iter().map(|&n| (n / 2).max(1)).collect();
+        let single = lengths.iter().all(|&n| n == 1);
+        Some(Blocking {
+            lengths,
+            margins: self.margins.clone(),
+            state_bounds: if single {
+                vec![f64::INFINITY; self.state_bounds.len()]
+            } else {
+                self.state_bounds.clone()
+            },
+        })
     }
 }
 
@@ -677,30 +760,41 @@ impl Block {
     }
 }
 
-/// The blocks of an assignment: per stage, its steps cut into blocks of at
-/// most `longest` steps (the last one shorter), as (stage, steps).
-fn blocks(counts: &[usize], longest: usize) -> Vec<(usize, usize)> {
+/// The blocks of an assignment: per stage, its steps cut into a single
+/// step, blocks of at most the stage's length (the last one shorter) and a
+/// single step, as (stage, steps).
+fn blocks(counts: &[usize], lengths: &[usize]) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     for (s, &n) in counts.iter().enumerate() {
-        let mut left = n.max(1);
+        let stage = s + 1;
+        let n = n.max(1);
+        let longest = lengths[stage];
+        if longest == 1 || n <= 2 {
+            out.extend(std::iter::repeat_n((stage, 1), n));
+            continue;
+        }
+        out.push((stage, 1));
+        let mut left = n - 2;
         while left > 0 {
             let len = left.min(longest);
-            out.push((s + 1, len));
+            out.push((stage, len));
             left -= len;
         }
+        out.push((stage, 1));
     }
     out
 }
 
 /// Per block end (program sample 1..=N), the position bounds on each axis,
-/// shrunk by the block margin; `None` when some are empty.
+/// shrunk by the margins of the blocks it ends and begins; `None` when some
+/// are empty.
 fn sample_bounds(
     stages: &[Stage],
     blocks: &[(usize, usize)],
-    margin: f64,
+    margins: &[f64],
 ) -> Option<Vec<BoxRegion>> {
     let mut out = Vec::with_capacity(blocks.len());
-    for (k, &(s, _)) in blocks.iter().enumerate() {
+    for (k, &(s, steps)) in blocks.iter().enumerate() {
         let stage = &stages[s];
         let first = k == 0 || blocks[k - 1].0 != s;
         let last = blocks.get(k + 1).is_none_or(|next| next.0 != s);
@@ -714,6 +808,8 @@ fn sample_bounds(
                 b.hi[j] = b.hi[j].min(extra.hi[j]);
             }
         }
+        let next = blocks.get(k + 1).map_or(0.0, |&(_, n)| margins[n]);
+        let margin = margins[steps].max(next);
         for j in 0..b.dims() {
             if margin > 0.0 {
                 b.lo[j] += margin;
@@ -734,11 +830,11 @@ fn solve_all(
     stages: &[Stage],
     cycle_start: usize,
     counts: &[usize],
-    block: &Block,
+    blocking: &Blocking,
     chain: &Chain,
 ) -> Option<(Reference, Reference)> {
-    let blocks = blocks(counts, block.steps);
-    let bounds = sample_bounds(stages, &blocks, block.margin)?;
+    let blocks = blocks(counts, &blocking.lengths);
+    let bounds = sample_bounds(stages, &blocks, &blocking.margins)?;
     // The cycle's first block end: 0 when the cycle starts at the start.
     let cycle_first = blocks.iter().take_while(|b| b.0 < cycle_start).count();
     let cycle_first = if cycle_start == 0 { 0 } else { cycle_first + 1 };
@@ -747,7 +843,7 @@ fn solve_all(
     let (A, B) = discretize(r, chain.dt, chain.model);
     // Per block length m: A^m and the sum of A^(m-1-l) B.
     let mut maps = vec![(DMatrix::identity(r, r), DVector::zeros(r))];
-    for m in 1..=block.steps {
+    for m in 1..blocking.margins.len() {
         let (a, b) = &maps[m - 1];
         maps.push((&A * a, &A * b + &B));
     }
@@ -765,7 +861,7 @@ fn solve_all(
             hi: bounds.iter().map(|b| b.hi[j]).collect(),
             u_lo: chain.input.lo[j],
             u_hi: chain.input.hi[j],
-            state_bounds: &block.state_bounds,
+            state_bounds: &blocking.state_bounds,
             cycle_first,
         };
         let u = axis.solve()?;
@@ -1010,6 +1106,27 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(300))]
+
+        /// Each stage's steps are all planned, in blocks no longer than the
+        /// stage allows, and a stage of three steps or more begins and ends
+        /// with a single step (where the corridor passes to the next stage).
+        #[test]
+        fn blocks_cover_every_step_and_are_single_at_stage_ends(
+            counts in prop::collection::vec(0usize..40, 1..8),
+            lengths in prop::collection::vec(1usize..9, 9),
+        ) {
+            let out = blocks(&counts, &lengths);
+            for (s, &n) in counts.iter().enumerate() {
+                let stage = s + 1;
+                let mine: Vec<usize> = out.iter().filter(|b| b.0 == stage).map(|b| b.1).collect();
+                prop_assert_eq!(mine.iter().sum::<usize>(), n.max(1));
+                prop_assert!(mine.iter().all(|&m| m >= 1 && m <= lengths[stage]));
+                prop_assert_eq!(mine[0], 1);
+                prop_assert_eq!(*mine.last().unwrap(), 1);
+            }
+            let stages: Vec<usize> = out.iter().map(|b| b.0).collect();
+            prop_assert!(stages.windows(2).all(|w| w[0] <= w[1]));
+        }
 
         /// The block margin's claim, checked sample by sample: from any state
         /// within the bounds at a block's start, under any constant input in
