@@ -204,16 +204,18 @@ fn inside_part(cell: &Cell, goal: &BoxRegion) -> Cell {
     }
 }
 
-/// Fewer stops: goals that overlap inside one free cell share a visit there.
+/// Fewer visits: goals that overlap inside one free cell share a visit there.
 /// Greedily, the first goal left is grouped, in the component cell where the
 /// most of the goals left still have a common part with it; a goal reached
-/// only at a cell's boundary keeps its own visit. Every visit cell lies
-/// inside each goal it stands for.
+/// only at a cell's boundary keeps its own visit. Per visit, the places it
+/// may be made: that cell first, then every other component cell with a
+/// common part inside the same goals (at most [`MAX_PLACES`]), for the tour
+/// to choose from. Every place lies inside each goal it stands for.
 fn share_visits(
     complex: &CellComplex,
     component: &[bool],
     goals: &[(BoxRegion, Station)],
-) -> Vec<Station> {
+) -> Vec<Vec<Station>> {
     let mut left: Vec<usize> = (0..goals.len()).collect();
     let mut out = Vec::new();
     while let Some(&first) = left.first() {
@@ -248,15 +250,51 @@ fn share_visits(
             Some((cell, visit, members)) => {
                 left.retain(|g| !members.contains(g));
                 let point = visit.center();
-                out.push(Station { cell, visit, point });
+                let mut places = vec![Station { cell, visit, point }];
+                let others = complex
+                    .cells_meeting_closed(&probe)
+                    .into_iter()
+                    .filter(|&c| c != cell && component[c])
+                    .filter_map(|c| {
+                        let visit = common_inside(&complex.cells[c].cell, &members, goals)?;
+                        let point = visit.center();
+                        Some(Station {
+                            cell: c,
+                            visit,
+                            point,
+                        })
+                    });
+                places.extend(others.take(MAX_PLACES - 1));
+                out.push(places);
             }
             None => {
                 left.remove(0);
-                out.push(station.clone());
+                out.push(vec![station.clone()]);
             }
         }
     }
     out
+}
+
+/// Most places kept per visit.
+const MAX_PLACES: usize = 64;
+
+/// The part of the free open cell inside every goal of `members`, when
+/// it meets them all.
+fn common_inside(cell: &Cell, members: &[usize], goals: &[(BoxRegion, Station)]) -> Option<Cell> {
+    let mut common: Option<Cell> = None;
+    for &g in members {
+        let goal = &goals[g].0;
+        if !cell.meets(goal) {
+            return None;
+        }
+        let part = inside_part(cell, goal);
+        common = Some(match common {
+            None => part,
+            Some(c) => common_part(&c, &part)?,
+        });
+    }
+    common
 }
 
 /// The free cells connected to the start's cells.
@@ -399,28 +437,70 @@ fn point_cell(p: &[f64]) -> Cell {
 /// Rounds of moving tour points within their visit boxes.
 const TOUR_REFINEMENTS: usize = 3;
 
-/// The lasso: start, the reach visits, then a short tour of the recurring visits.
+/// The place of `places` to visit between `before` and `after` (or just
+/// after `before`), with its point nearest the way between them: the least
+/// largest-axis length of the detour through it.
+fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> Station {
+    let distance = crate::geometry::max_axis_distance;
+    let aim: Vec<f64> = match after {
+        Some(a) => before.iter().zip(a).map(|(b, a)| (b + a) / 2.0).collect(),
+        None => before.to_vec(),
+    };
+    places
+        .iter()
+        .map(|place| {
+            let point: Vec<f64> = (0..aim.len())
+                .map(|j| aim[j].clamp(place.visit.lo[j], place.visit.hi[j]))
+                .collect();
+            let cost = distance(before, &point) + after.map_or(0.0, |a| distance(&point, a));
+            (cost, point, place)
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, point, place)| Station {
+            point,
+            ..place.clone()
+        })
+        .expect("every visit has a place")
+}
+
+/// The lasso: start, the reach visits, then a short tour of the recurring
+/// visits, each made at the place of it that suits its neighbours.
 fn lasso(
     complex: &CellComplex,
     start: &[f64],
     start_cell: usize,
-    reach: Vec<Station>,
-    recur: Vec<Station>,
+    reach_places: Vec<Vec<Station>>,
+    recur_places: Vec<Vec<Station>>,
     deadline: Option<std::time::Instant>,
 ) -> Option<Witness> {
-    let reach_points: Vec<Vec<f64>> = reach.iter().map(|s| s.point.clone()).collect();
-    let reach_order = nearest_neighbour(start, &reach_points);
-    let last_reach = reach_order
-        .last()
-        .map_or(start.to_vec(), |&k| reach_points[k].clone());
+    // Reach visits by nearest neighbour, each at its place nearest the last.
+    let mut reach: Vec<Station> = Vec::with_capacity(reach_places.len());
+    let mut left: Vec<&Vec<Station>> = reach_places.iter().collect();
+    let mut last_reach = start.to_vec();
+    while !left.is_empty() {
+        let (k, station) = left
+            .iter()
+            .map(|places| best_place(places, &last_reach, None))
+            .enumerate()
+            .min_by(|a, b| {
+                let distance = crate::geometry::max_axis_distance;
+                distance(&last_reach, &a.1.point).total_cmp(&distance(&last_reach, &b.1.point))
+            })
+            .expect("left is not empty");
+        left.remove(k);
+        last_reach.clone_from(&station.point);
+        reach.push(station);
+    }
+    let mut recur: Vec<Station> = recur_places.iter().map(|p| p[0].clone()).collect();
     let mut recur_points: Vec<Vec<f64>> = recur.iter().map(|s| s.point.clone()).collect();
     let mut tour = nearest_neighbour(&last_reach, &recur_points);
     two_opt(&recur_points, &mut tour, deadline);
-    // A visit may be made anywhere in its box: move each point towards the
-    // middle of its neighbours in the tour, then improve the tour again.
+    // A visit may be made anywhere in any of its places: move each to the
+    // place and point nearest the middle of its neighbours in the tour, then
+    // improve the tour again.
     for _ in 0..TOUR_REFINEMENTS {
         let n = tour.len();
-        if n < 3 {
+        if n < 2 {
             break;
         }
         for k in 0..n {
@@ -428,11 +508,9 @@ fn lasso(
                 &recur_points[tour[(k + n - 1) % n]],
                 &recur_points[tour[(k + 1) % n]],
             );
-            let visit = &recur[tour[k]].visit;
-            let moved: Vec<f64> = (0..visit.dims())
-                .map(|j| ((before[j] + after[j]) / 2.0).clamp(visit.lo[j], visit.hi[j]))
-                .collect();
-            recur_points[tour[k]] = moved;
+            let station = best_place(&recur_places[tour[k]], before, Some(after));
+            recur_points[tour[k]].clone_from(&station.point);
+            recur[tour[k]] = station;
         }
         two_opt(&recur_points, &mut tour, deadline);
     }
@@ -459,9 +537,23 @@ fn lasso(
             tour[1..].reverse();
         }
     }
+    // Every goal is first seen along the open path from the prefix's end:
+    // the places again, for it.
+    for _ in 0..TOUR_REFINEMENTS {
+        for k in 0..tour.len() {
+            let before = match k {
+                0 => &last_reach,
+                _ => &recur_points[tour[k - 1]],
+            };
+            let after = tour.get(k + 1).map(|&a| recur_points[a].as_slice());
+            let station = best_place(&recur_places[tour[k]], before, after);
+            recur_points[tour[k]].clone_from(&station.point);
+            recur[tour[k]] = station;
+        }
+    }
     // Legs to recurring visits, each routed once: the exact order below
     // weighs them, and the lasso is made of them.
-    let from_cell = reach_order.last().map_or(start_cell, |&k| reach[k].cell);
+    let from_cell = reach.last().map_or(start_cell, |s| s.cell);
     let mut legs: HashMap<(usize, usize), Option<Vec<Cell>>> = HashMap::new();
     let mut leg_to = |from: usize, k: usize| {
         legs.entry((from, k))
@@ -493,7 +585,7 @@ fn lasso(
     let mut prefix = vec![point_cell(start)];
     let mut visits = Vec::new();
     let mut here = start_cell;
-    for s in reach_order.iter().map(|&k| &reach[k]) {
+    for s in &reach {
         prefix.extend(leg(complex, here, s)?);
         visits.push(prefix.len() - 1);
         here = s.cell;
@@ -551,6 +643,59 @@ mod tests {
                     prop_assert!(!point_in(&x, &b), "{x:?} in {b:?}");
                 }
             }
+        }
+    }
+
+    /// A goal that spans many cells is visited in the one its neighbours
+    /// reach soonest: here the start is 1 from the goal's near side, and
+    /// obstacles cut the goal into cells across its 12 units of width.
+    #[test]
+    fn a_wide_goal_is_visited_on_the_side_nearest_the_start() {
+        let workspace = BoxRegion::new(vec![-10.0, -10.0], vec![10.0, 10.0]);
+        let regions = vec![(
+            "goal".to_string(),
+            BoxRegion::new(vec![-6.0, -1.0], vec![6.0, 3.0]),
+        )];
+        let obstacles: Vec<(String, BoxRegion)> = [-8.0, -4.0, 0.0, 4.0]
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| {
+                let b = BoxRegion::new(vec![x, -9.0], vec![x + 1.0, -8.0]);
+                (format!("o{k}"), b)
+            })
+            .collect();
+        let start = [7.0, 1.0];
+        let world = BoxWorld {
+            workspace: &workspace,
+            regions: &regions,
+            obstacles: &obstacles,
+            start: &start,
+        };
+        for task in [
+            ReachTask {
+                recur: vec!["goal".into()],
+                reach: vec![],
+            },
+            ReachTask {
+                recur: vec![],
+                reach: vec!["goal".into()],
+            },
+        ] {
+            let mut stats = DecisionStats::default();
+            let answer = decide(&world, &task, &DecideOptions::default(), false, &mut stats);
+            let Ok(Realizability::Realizable(w)) = answer else {
+                panic!("realizable: {answer:?}");
+            };
+            let cells: Vec<&Cell> = w.prefix.iter().chain(&w.cycle).collect();
+            let visit = cells[w.visits[0]];
+            let far = (0..2)
+                .map(|j| {
+                    (visit.lo[j] - start[j])
+                        .max(start[j] - visit.hi[j])
+                        .max(0.0)
+                })
+                .fold(0.0, f64::max);
+            assert!(far <= 1.0, "visited at {visit:?}, {far} from the start");
         }
     }
 
