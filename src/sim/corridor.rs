@@ -371,7 +371,8 @@ pub(super) struct Chain<'a> {
     pub dt: f64,
     /// Stepping model.
     pub model: Model,
-    /// When to stop improving and keep the best motion found so far.
+    /// When to stop improving and keep the best motion found so far (or
+    /// later, for a long motion: see [`BUDGET_SHARE`]).
     pub deadline: std::time::Instant,
 }
 
@@ -383,6 +384,13 @@ pub(super) const MAX_ORDER: usize = 8;
 
 /// Most samples the program plans; beyond, the caller stops at waypoints.
 const MAX_PLANNED_SAMPLES: usize = 20_000;
+
+/// The share of the motion's own time (at its first feasible scale) the
+/// search may spend improving it, when that is more than the caller's budget.
+const BUDGET_SHARE: f64 = 0.02;
+
+/// The most time, in seconds, the search spends however long the motion.
+const MAX_BUDGET: f64 = 1.0;
 
 /// Bisection steps on the time scale.
 const BISECTION_STEPS: usize = 7;
@@ -397,6 +405,7 @@ pub(super) fn corridor_reference(
     cycle_start: usize,
     chain: &Chain,
 ) -> Option<(Reference, Reference)> {
+    let began = std::time::Instant::now();
     if stages.len() < 2 || chain.order > MAX_ORDER {
         return None;
     }
@@ -458,15 +467,26 @@ pub(super) fn corridor_reference(
     let solve = |counts: &[usize], level: usize| {
         solve_all(stages, cycle_start, counts, &blockings[level], chain)
     };
-    [whole, per_leg]
-        .iter()
-        .filter_map(|weights| {
-            fastest_counts(weights, chain.deadline, blockings.len(), &|c, level| {
-                solve(c, level).is_some()
-            })
-        })
-        .min_by_key(|(counts, _)| counts.iter().sum::<usize>())
-        .and_then(|(counts, level)| solve(&counts, level))
+    // The search's time is spent holding the chain at rest, so a long
+    // motion is worth more of it: up to a share of the motion's own time.
+    let planned = whole.iter().sum::<f64>() * chain.dt;
+    let worth = std::time::Duration::from_secs_f64((BUDGET_SHARE * planned).clamp(0.0, MAX_BUDGET));
+    let deadline = chain.deadline.max(began + worth);
+    let mut found: Option<(Vec<usize>, usize)> = None;
+    for weights in [whole, per_leg] {
+        if found.is_some() && std::time::Instant::now() > deadline {
+            break;
+        }
+        let feasible = |c: &[usize], level: usize| solve(c, level).is_some();
+        let Some(counts) = fastest_counts(&weights, deadline, blockings.len(), &feasible) else {
+            continue;
+        };
+        let steps = |c: &(Vec<usize>, usize)| c.0.iter().sum::<usize>();
+        if found.as_ref().is_none_or(|f| steps(&counts) < steps(f)) {
+            found = Some(counts);
+        }
+    }
+    found.and_then(|(counts, level)| solve(&counts, level))
 }
 
 /// The legs `part` of the corners' polyline split into runs in which axis
@@ -578,24 +598,28 @@ fn fastest_counts(
             None => low = middle,
         }
     }
-    for s in 0..counts.len() {
-        for share in TRIM_SHARES {
-            if late() {
-                return Some((counts, level));
+    // Coarse to fine: every stage cut by a share as long as it solves, then
+    // by a smaller share.
+    for share in TRIM_SHARES {
+        for s in 0..counts.len() {
+            loop {
+                if late() {
+                    return Some((counts, level));
+                }
+                let mut trial = counts.clone();
+                trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
+                if trial[s] == counts[s] || !feasible(&trial) {
+                    break;
+                }
+                counts = trial;
             }
-            let mut trial = counts.clone();
-            trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
-            if trial[s] == counts[s] || !feasible(&trial) {
-                break;
-            }
-            counts = trial;
         }
     }
     Some((counts, level))
 }
 
-/// Shares of a stage's time tried when trimming stages one by one.
-const TRIM_SHARES: [f64; 2] = [0.5, 0.5];
+/// Shares of a stage's time kept when trimming stages one by one.
+const TRIM_SHARES: [f64; 3] = [0.5, 0.8, 0.95];
 
 /// The program's samples, at most this many (block ends) when blocks are used.
 const PROGRAM_SAMPLES: f64 = 120.0;
@@ -848,14 +872,14 @@ fn solve_all(
         maps.push((&A * a, &A * b + &B));
     }
     let steps: usize = blocks.iter().map(|b| b.1).sum();
-    let mut inputs = vec![vec![0.0; d]; steps];
-    for j in 0..d {
+    let maps: Vec<(&DMatrix<f64>, &DVector<f64>)> = blocks
+        .iter()
+        .map(|&(_, m)| (&maps[m].0, &maps[m].1))
+        .collect();
+    let solve_axis = |j: usize| {
         let x0: Vec<f64> = (0..r).map(|i| chain.init[i * d + j]).collect();
-        let axis = AxisProgram {
-            maps: blocks
-                .iter()
-                .map(|&(_, m)| (&maps[m].0, &maps[m].1))
-                .collect(),
+        AxisProgram {
+            maps: maps.clone(),
             x0: &x0,
             lo: bounds.iter().map(|b| b.lo[j]).collect(),
             hi: bounds.iter().map(|b| b.hi[j]).collect(),
@@ -863,10 +887,21 @@ fn solve_all(
             u_hi: chain.input.hi[j],
             state_bounds: &blocking.state_bounds,
             cycle_first,
-        };
-        let u = axis.solve()?;
+        }
+        .solve()
+    };
+    // The axes are independent programs: solved side by side.
+    let per_axis: Vec<Option<Vec<f64>>> = std::thread::scope(|scope| {
+        let others: Vec<_> = (1..d).map(|j| scope.spawn(move || solve_axis(j))).collect();
+        let first = solve_axis(0);
+        std::iter::once(first)
+            .chain(others.into_iter().map(|h| h.join().ok().flatten()))
+            .collect()
+    });
+    let mut inputs = vec![vec![0.0; d]; steps];
+    for (j, u) in per_axis.into_iter().enumerate() {
         let mut at = 0;
-        for (v, &(_, m)) in u.into_iter().zip(&blocks) {
+        for (v, &(_, m)) in u?.into_iter().zip(&blocks) {
             let v = v.clamp(chain.input.lo[j], chain.input.hi[j]);
             for step in &mut inputs[at..at + m] {
                 step[j] = v;
