@@ -890,14 +890,19 @@ fn solve_all(
         }
         .solve()
     };
-    // The axes are independent programs: solved side by side.
-    let per_axis: Vec<Option<Vec<f64>>> = std::thread::scope(|scope| {
-        let others: Vec<_> = (1..d).map(|j| scope.spawn(move || solve_axis(j))).collect();
-        let first = solve_axis(0);
-        std::iter::once(first)
-            .chain(others.into_iter().map(|h| h.join().ok().flatten()))
-            .collect()
-    });
+    // The axes are independent programs: solved side by side, unless a pool
+    // of jobs (a campaign) already keeps the cores busy.
+    let per_axis: Vec<Option<Vec<f64>>> = if rayon::current_thread_index().is_some() {
+        (0..d).map(solve_axis).collect()
+    } else {
+        std::thread::scope(|scope| {
+            let others: Vec<_> = (1..d).map(|j| scope.spawn(move || solve_axis(j))).collect();
+            let first = solve_axis(0);
+            std::iter::once(first)
+                .chain(others.into_iter().map(|h| h.join().ok().flatten()))
+                .collect()
+        })
+    };
     let mut inputs = vec![vec![0.0; d]; steps];
     for (j, u) in per_axis.into_iter().enumerate() {
         let mut at = 0;
