@@ -463,6 +463,70 @@ fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> Stat
         .expect("every visit has a place")
 }
 
+/// Routed legs by (cell from, recurring visit to).
+type Legs = HashMap<(usize, usize), Option<Vec<Cell>>>;
+
+/// The leg from cell `from` to recurring visit `k`, routed once.
+fn route(
+    complex: &CellComplex,
+    legs: &mut Legs,
+    recur: &[Station],
+    from: usize,
+    k: usize,
+) -> Option<Vec<Cell>> {
+    legs.entry((from, k))
+        .or_insert_with(|| leg(complex, from, &recur[k]))
+        .clone()
+}
+
+/// The shorter by its legs of `tour` and the exact shortest open path
+/// through the recurring visits from `origin` (a cell and its point), with
+/// its length.
+fn exact_open_path(
+    complex: &CellComplex,
+    legs: &mut Legs,
+    origin: (usize, &[f64]),
+    recur: &[Station],
+    tour: &[usize],
+) -> (Vec<usize>, f64) {
+    let n = recur.len();
+    let mut length = |from: usize, from_point: &[f64], k: usize| {
+        route(complex, legs, recur, from, k)
+            .map_or(f64::INFINITY, |steps| leg_length(from_point, &steps))
+    };
+    let first: Vec<f64> = (0..n).map(|k| length(origin.0, origin.1, k)).collect();
+    let between: Vec<Vec<f64>> = recur
+        .iter()
+        .map(|a| (0..n).map(|k| length(a.cell, &a.point, k)).collect())
+        .collect();
+    let open = |order: &[usize]| -> f64 {
+        first[order[0]] + order.windows(2).map(|w| between[w[0]][w[1]]).sum::<f64>()
+    };
+    let given = (tour.to_vec(), open(tour));
+    match shortest_open_path(n, |k| first[k], |a, b| between[a][b]) {
+        Some(order) if open(&order) < given.1 - 1e-9 => {
+            let length = open(&order);
+            (order, length)
+        }
+        _ => given,
+    }
+}
+
+/// Each recurring visit moved to the place that suits its neighbours along
+/// the open path of `tour` from `origin`.
+fn place_along(tour: &[usize], origin: &[f64], places: &[Vec<Station>], recur: &mut [Station]) {
+    for _ in 0..TOUR_REFINEMENTS {
+        for k in 0..tour.len() {
+            let before = match k {
+                0 => origin.to_vec(),
+                _ => recur[tour[k - 1]].point.clone(),
+            };
+            let after = tour.get(k + 1).map(|&a| recur[a].point.clone());
+            recur[tour[k]] = best_place(&places[tour[k]], &before, after.as_deref());
+        }
+    }
+}
+
 /// The lasso: start, the reach visits, then a short tour of the recurring
 /// visits, each made at the place of it that suits its neighbours.
 fn lasso(
@@ -539,49 +603,35 @@ fn lasso(
     }
     // Every goal is first seen along the open path from the prefix's end:
     // the places again, for it.
-    for _ in 0..TOUR_REFINEMENTS {
-        for k in 0..tour.len() {
-            let before = match k {
-                0 => &last_reach,
-                _ => &recur_points[tour[k - 1]],
-            };
-            let after = tour.get(k + 1).map(|&a| recur_points[a].as_slice());
-            let station = best_place(&recur_places[tour[k]], before, after);
-            recur_points[tour[k]].clone_from(&station.point);
-            recur[tour[k]] = station;
-        }
-    }
-    // Legs to recurring visits, each routed once: the exact order below
-    // weighs them, and the lasso is made of them.
+    place_along(&tour, &last_reach, &recur_places, &mut recur);
+    // Legs to recurring visits, each routed once for the places they have.
     let from_cell = reach.last().map_or(start_cell, |s| s.cell);
-    let mut legs: HashMap<(usize, usize), Option<Vec<Cell>>> = HashMap::new();
-    let mut leg_to = |from: usize, k: usize| {
-        legs.entry((from, k))
-            .or_insert_with(|| leg(complex, from, &recur[k]))
-            .clone()
-    };
+    let mut legs: Legs = HashMap::new();
     // Every goal is first seen along the open path: order it exactly by
     // the lengths of the legs themselves (around obstacles, not straight),
-    // where that is shorter than the tour's.
+    // where that is shorter than the tour's; then choose the places again
+    // for the new order, as long as the path gets shorter.
     if (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
-        let n = recur.len();
-        let mut length = |from: usize, from_point: &[f64], k: usize| {
-            leg_to(from, k).map_or(f64::INFINITY, |steps| leg_length(from_point, &steps))
-        };
-        let first: Vec<f64> = (0..n).map(|k| length(from_cell, &last_reach, k)).collect();
-        let between: Vec<Vec<f64>> = recur
-            .iter()
-            .map(|a| (0..n).map(|k| length(a.cell, &a.point, k)).collect())
-            .collect();
-        let open = |order: &[usize]| -> f64 {
-            first[order[0]] + order.windows(2).map(|w| between[w[0]][w[1]]).sum::<f64>()
-        };
-        if let Some(order) = shortest_open_path(n, |k| first[k], |a, b| between[a][b]) {
-            if open(&order) < open(&tour) - 1e-9 {
-                tour = order;
+        let mut best: Option<(f64, Vec<usize>, Vec<Station>)> = None;
+        for _ in 0..TOUR_REFINEMENTS {
+            let (order, length) =
+                exact_open_path(complex, &mut legs, (from_cell, &last_reach), &recur, &tour);
+            if best.as_ref().is_some_and(|b| length >= b.0 - 1e-9) {
+                break;
             }
+            best = Some((length, order.clone(), recur.clone()));
+            tour = order;
+            place_along(&tour, &last_reach, &recur_places, &mut recur);
+            legs.clear();
         }
+        if let Some((_, order, stations)) = best {
+            tour = order;
+            recur = stations;
+        }
+        // The legs routed last may be for other places.
+        legs.clear();
     }
+    let mut leg_to = |from: usize, k: usize| route(complex, &mut legs, &recur, from, k);
     let mut prefix = vec![point_cell(start)];
     let mut visits = Vec::new();
     let mut here = start_cell;
