@@ -376,11 +376,13 @@ pub(super) struct Chain<'a> {
     pub deadline: std::time::Instant,
 }
 
-/// Highest order planned through the corridor. Beyond it the cycle closes
-/// only to the solver's tolerance in derivatives whose gap LQR cannot take
-/// up without large excursions: on the scale-order set, runs of order 1 to
-/// 8 verify and close, orders 9 to 12 do not (the caller then blends).
-pub(super) const MAX_ORDER: usize = 8;
+/// Highest order planned through the corridor. Up to it, blocks per stage
+/// keep the programs small enough that runs of the scale-order set verify
+/// and close for orders 1 to 12 in most runs (the cycle closes only to the
+/// solver's tolerance, and at orders 11 and 12 LQR sometimes cannot take
+/// the gap up: `verify` then finds the run not periodic and the caller
+/// blends). Beyond it the closure is hopeless in double precision.
+pub(super) const MAX_ORDER: usize = 12;
 
 /// Most samples the program plans; beyond, the caller stops at waypoints.
 const MAX_PLANNED_SAMPLES: usize = 20_000;
