@@ -151,19 +151,51 @@ pub(super) fn two_opt(
     }
 }
 
-/// The length of a leg (largest-axis distance through the centres of its
-/// passages, then of its visit), from `from`.
+/// The length of a leg from `from`: the largest-axis length of a path with
+/// one point in each of its passages, then one in its visit, each point
+/// pulled in turn towards the middle of its neighbours (the last towards
+/// the point before it) where that makes the path no longer. Through the passages' centres instead, a leg
+/// through wide cells measured up to twice its length, and the open path
+/// was ordered by that.
 pub(super) fn leg_length(from: &[f64], steps: &[Cell]) -> f64 {
-    let mut here = from.to_vec();
+    let boxes: Vec<&Cell> = steps.iter().skip(1).step_by(2).collect();
+    let mut points: Vec<Vec<f64>> = boxes.iter().map(|b| b.center()).collect();
+    for _ in 0..LEG_SMOOTHING {
+        for i in 0..points.len() {
+            let before = if i == 0 { from } else { &points[i - 1] };
+            let aim: Vec<f64> = match points.get(i + 1) {
+                Some(after) => before
+                    .iter()
+                    .zip(after)
+                    .map(|(b, a)| (b + a) / 2.0)
+                    .collect(),
+                None => before.to_vec(),
+            };
+            let b = boxes[i];
+            let moved: Vec<f64> = (0..aim.len())
+                .map(|j| aim[j].clamp(b.lo[j], b.hi[j]))
+                .collect();
+            // Kept only where the path gets no longer, so it never does.
+            let cost = |p: &[f64]| {
+                max_axis_distance(before, p)
+                    + points.get(i + 1).map_or(0.0, |a| max_axis_distance(p, a))
+            };
+            if cost(&moved) <= cost(&points[i]) {
+                points[i] = moved;
+            }
+        }
+    }
+    let mut here = from;
     let mut length = 0.0;
-    let passages = steps.iter().skip(1).step_by(2);
-    for step in passages.chain(steps.last()) {
-        let next = step.center();
-        length += max_axis_distance(&here, &next);
-        here = next;
+    for p in &points {
+        length += max_axis_distance(here, p);
+        here = p;
     }
     length
 }
+
+/// Rounds of pulling a leg's points straight in [`leg_length`].
+const LEG_SMOOTHING: usize = 8;
 
 /// Most points [`shortest_open_path`] orders exactly.
 pub(super) const EXACT_PATH_POINTS: usize = 12;
@@ -258,6 +290,44 @@ mod tests {
             let length = max_axis_distance(&origin, &points[order[0]])
                 + order.windows(2).map(|w| max_axis_distance(&points[w[0]], &points[w[1]])).sum::<f64>();
             prop_assert!((length - brute_force(&origin, &points)).abs() < 1e-9);
+        }
+
+        /// A leg's length lies between the distance to its visit's box and
+        /// the length through its passages' centres (which it replaces).
+        #[test]
+        fn a_leg_is_no_longer_than_through_centres_nor_shorter_than_straight(
+            from in prop::collection::vec(-10.0..10.0f64, 2),
+            corners in prop::collection::vec(
+                (prop::collection::vec(-10.0..10.0f64, 2), prop::collection::vec(0.0..5.0f64, 2)),
+                1..6,
+            ),
+        ) {
+            let boxes: Vec<Cell> = corners
+                .iter()
+                .map(|(lo, size)| Cell {
+                    lo: lo.clone(),
+                    hi: lo.iter().zip(size).map(|(l, s)| l + s).collect(),
+                })
+                .collect();
+            // Cells between the passages are not measured: any box will do.
+            let mut steps = vec![boxes[0].clone()];
+            for b in &boxes {
+                steps.push(b.clone());
+                steps.push(b.clone());
+            }
+            let length = leg_length(&from, &steps);
+            let mut here = from.clone();
+            let mut through_centres = 0.0;
+            for b in &boxes {
+                through_centres += max_axis_distance(&here, &b.center());
+                here = b.center();
+            }
+            let visit = boxes.last().expect("one box at least");
+            let straight = (0..2)
+                .map(|j| (visit.lo[j] - from[j]).max(from[j] - visit.hi[j]).max(0.0))
+                .fold(0.0, f64::max);
+            prop_assert!(length <= through_centres + 1e-9, "{length} > {through_centres}");
+            prop_assert!(length >= straight - 1e-9, "{length} < {straight}");
         }
     }
 }
