@@ -283,8 +283,17 @@ fn grown_stages(
         let mut limit = free.workspace.clone();
         let centre = c.cell.center();
         if c.visit {
+            // Kept `margin` inside each region where it is wide enough, so
+            // that tracking and the cycle's closure do not leave it.
             for r in free.regions.iter().filter(|r| r.contains(&centre)) {
-                limit = limit.intersection(r)?;
+                let mut inside = r.clone();
+                for j in 0..r.dims() {
+                    if r.hi[j] - r.lo[j] > 4.0 * margin {
+                        inside.lo[j] += margin;
+                        inside.hi[j] -= margin;
+                    }
+                }
+                limit = limit.intersection(&inside)?;
             }
         }
         let seed = shrunk(&c.cell, margin);
