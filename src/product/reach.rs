@@ -438,9 +438,9 @@ fn point_cell(p: &[f64]) -> Cell {
 const TOUR_REFINEMENTS: usize = 3;
 
 /// The place of `places` to visit between `before` and `after` (or just
-/// after `before`), with its point nearest the way between them: the least
-/// largest-axis length of the detour through it.
-fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> Station {
+/// after `before`), with its point nearest the way between them, and the
+/// largest-axis length of the way through it (the least).
+fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> (f64, Station) {
     let distance = crate::geometry::max_axis_distance;
     let aim: Vec<f64> = match after {
         Some(a) => before.iter().zip(a).map(|(b, a)| (b + a) / 2.0).collect(),
@@ -456,9 +456,12 @@ fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> Stat
             (cost, point, place)
         })
         .min_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, point, place)| Station {
-            point,
-            ..place.clone()
+        .map(|(cost, point, place)| {
+            let station = Station {
+                point,
+                ..place.clone()
+            };
+            (cost, station)
         })
         .expect("every visit has a place")
 }
@@ -502,14 +505,11 @@ fn exact_open_path(
     let open = |order: &[usize]| -> f64 {
         first[order[0]] + order.windows(2).map(|w| between[w[0]][w[1]]).sum::<f64>()
     };
-    let given = (tour.to_vec(), open(tour));
-    match shortest_open_path(n, |k| first[k], |a, b| between[a][b]) {
-        Some(order) if open(&order) < given.1 - 1e-9 => {
-            let length = open(&order);
-            (order, length)
-        }
-        _ => given,
-    }
+    let path = shortest_open_path(n, |k| first[k], |a, b| between[a][b])
+        .filter(|exact| open(exact) < open(tour) - 1e-9)
+        .unwrap_or_else(|| tour.to_vec());
+    let length = open(&path);
+    (path, length)
 }
 
 /// Each recurring visit moved to the place that suits its neighbours along
@@ -522,7 +522,7 @@ fn place_along(tour: &[usize], origin: &[f64], places: &[Vec<Station>], recur: &
                 _ => recur[tour[k - 1]].point.clone(),
             };
             let after = tour.get(k + 1).map(|&a| recur[a].point.clone());
-            recur[tour[k]] = best_place(&places[tour[k]], &before, after.as_deref());
+            recur[tour[k]] = best_place(&places[tour[k]], &before, after.as_deref()).1;
         }
     }
 }
@@ -542,14 +542,11 @@ fn lasso(
     let mut left: Vec<&Vec<Station>> = reach_places.iter().collect();
     let mut last_reach = start.to_vec();
     while !left.is_empty() {
-        let (k, station) = left
+        let (k, (_, station)) = left
             .iter()
             .map(|places| best_place(places, &last_reach, None))
             .enumerate()
-            .min_by(|a, b| {
-                let distance = crate::geometry::max_axis_distance;
-                distance(&last_reach, &a.1.point).total_cmp(&distance(&last_reach, &b.1.point))
-            })
+            .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0))
             .expect("left is not empty");
         left.remove(k);
         last_reach.clone_from(&station.point);
@@ -572,7 +569,7 @@ fn lasso(
                 &recur_points[tour[(k + n - 1) % n]],
                 &recur_points[tour[(k + 1) % n]],
             );
-            let station = best_place(&recur_places[tour[k]], before, Some(after));
+            let (_, station) = best_place(&recur_places[tour[k]], before, Some(after));
             recur_points[tour[k]].clone_from(&station.point);
             recur[tour[k]] = station;
         }
