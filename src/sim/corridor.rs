@@ -609,8 +609,8 @@ fn fastest_counts(
             None => low = middle,
         }
     }
-    // Coarse to fine: every stage cut by a share as long as it solves, then
-    // by a smaller share.
+    // Coarse to fine: every stage halved as long as it solves, then cut by
+    // a fifth, then by a twentieth.
     for share in TRIM_SHARES {
         for s in 0..counts.len() {
             loop {
