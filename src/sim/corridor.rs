@@ -1276,6 +1276,64 @@ mod tests {
     }
 
     #[test]
+    fn a_narrow_stage_shortens_only_its_own_blocks_and_every_sample_stays_in_the_corridor() {
+        // A double integrator from rest at (0, 0) to the box [4, 5] x [-1, 1]
+        // and back, through a slot 0.02 wide at y in [0.49, 0.51] between
+        // x = 1 and x = 3: the slot's stage must hold short blocks, the
+        // open boxes on either side long ones.
+        let left = boxed(&[-1.0, -1.0], &[1.0, 1.0]);
+        let slot = boxed(&[1.0, 0.49], &[3.0, 0.51]);
+        let right = boxed(&[3.0, -1.0], &[6.0, 1.0]);
+        let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
+        let stage = |b: &BoxRegion, next: Option<&BoxRegion>| Stage {
+            inner: b.clone(),
+            entry: b.clone(),
+            exit: next.map_or(b.clone(), |n| b.intersection(n).unwrap()),
+        };
+        let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
+        let stages = vec![
+            stage(&start, Some(&left)),
+            stage(&left, Some(&slot)),
+            stage(&slot, Some(&right)),
+            stage(&right, Some(&goal)),
+            stage(&goal, Some(&right)),
+            stage(&right, Some(&slot)),
+            stage(&slot, Some(&left)),
+            stage(&left, Some(&slot)),
+            stage(&slot, Some(&right)),
+            stage(&right, Some(&goal)),
+            stage(&goal, None),
+        ];
+        let input = boxed(&[-0.95, -0.95], &[0.95, 0.95]);
+        let init = vec![0.0; 4];
+        let chain = Chain {
+            init: &init,
+            input: &input,
+            order: 2,
+            dt: 0.02,
+            model: Model::Euler,
+            deadline: std::time::Instant::now() + std::time::Duration::from_secs(60),
+        };
+        let corners: Vec<Vec<f64>> = vec![vec![0.0, 0.0], vec![4.0, 0.5]];
+        let blocking = choose_blocking(&stages, &corners, &[400.0; 10], 0.95, &chain);
+        assert!(
+            blocking.lengths[2] < blocking.lengths[1],
+            "{:?}",
+            blocking.lengths
+        );
+        assert!(blocking.lengths[1] > 1 && blocking.lengths[3] > 1);
+        let (prefix, cycle) = corridor_reference(&stages, 4, &chain).expect("a motion");
+        let corridor = [&left, &slot, &right];
+        for x in prefix.states.iter().chain(&cycle.states) {
+            assert!(
+                corridor.iter().any(|b| b.contains(&x[..2])),
+                "{x:?} left the corridor"
+            );
+        }
+        assert!(cycle.states.iter().any(|x| goal.contains(&x[..2])));
+    }
+
+    #[test]
     fn the_program_closes_the_cycle_and_keeps_every_sample_in_its_stage() {
         // A double integrator from rest at (0, 0) through the box
         // [4, 5] x [-1, 1] and back round the free square.
