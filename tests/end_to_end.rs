@@ -149,6 +149,9 @@ fn verify_rejects_tampered_run_reports() {
         String::from_utf8_lossy(&o.stdout)
     );
     assert!(String::from_utf8_lossy(&o.stdout).contains("verification: passed"));
+    // Its start lies on a cell's boundary and its corridor crosses a face
+    // stage: it still moves through the corridor, not by blending.
+    assert!(String::from_utf8_lossy(&o.stdout).contains("through the corridor"));
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
     let o = chainsynth(&["verify", spec, run.to_str().unwrap()]);
     assert_eq!(

@@ -452,7 +452,7 @@ pub(super) fn corridor_reference(
     // rest-to-rest move along each run of corners in which that axis does
     // not turn back, timed where it passes each corner, a leg taking as long
     // as its slowest axis (no stops but where some axis turns back).
-    let per_leg: Vec<f64> = legs
+    let mut per_leg: Vec<f64> = legs
         .iter()
         .map(|&l| if l == 0.0 { 1.0 } else { single(l) })
         .collect();
@@ -465,6 +465,17 @@ pub(super) fn corridor_reference(
                 .collect();
             for (w, s) in whole[part.clone()].iter_mut().zip(steps) {
                 *w = w.max(s);
+            }
+        }
+    }
+    // Every sample of a face's stage lies on the face, so the way to a face
+    // is made in the stage before it: its time goes there.
+    for weights in [&mut whole, &mut per_leg] {
+        for s in 2..stages.len() {
+            let inner = &stages[s].inner;
+            if (0..inner.dims()).any(|j| inner.lo[j] == inner.hi[j]) {
+                weights[s - 2] += weights[s - 1] - 1.0;
+                weights[s - 1] = 1.0;
             }
         }
     }
@@ -868,7 +879,17 @@ fn solve_all(
     blocking: &Blocking,
     chain: &Chain,
 ) -> Option<(Reference, Reference)> {
-    let blocks = blocks(counts, &blocking.lengths);
+    // Under forward Euler the position moves only from the r-th sample on:
+    // a start outside the first stage's box (on its cell's boundary) keeps
+    // the samples until then in the start's own stage.
+    let start = &chain.init[..chain.input.dims()];
+    let held = if chain.model == Model::Euler && !stages[1].inner.contains(start) {
+        chain.order - 1
+    } else {
+        0
+    };
+    let mut blocks = blocks(counts, &blocking.lengths);
+    blocks.splice(0..0, std::iter::repeat_n((0, 1), held));
     let bounds = sample_bounds(stages, &blocks, &blocking.margins)?;
     // The cycle's first block end: 0 when the cycle starts at the start.
     let cycle_first = blocks.iter().take_while(|b| b.0 < cycle_start).count();
