@@ -512,19 +512,44 @@ fn exact_open_path(
     (path, length)
 }
 
+/// Each recurring visit of `tour` moved in turn to the place that suits its
+/// neighbours: around the cycle (`origin` none), or along the open path
+/// from `origin`.
+fn place_visits(
+    tour: &[usize],
+    origin: Option<&[f64]>,
+    places: &[Vec<Station>],
+    recur: &mut [Station],
+) {
+    let n = tour.len();
+    let point = |recur: &[Station], k: usize| recur[tour[k]].point.clone();
+    for k in 0..n {
+        let (before, after) = match origin {
+            None => (
+                point(recur, (k + n - 1) % n),
+                Some(point(recur, (k + 1) % n)),
+            ),
+            Some(o) if k == 0 => (o.to_vec(), (n > 1).then(|| point(recur, 1))),
+            Some(_) => (
+                point(recur, k - 1),
+                (k + 1 < n).then(|| point(recur, k + 1)),
+            ),
+        };
+        recur[tour[k]] = best_place(&places[tour[k]], &before, after.as_deref()).1;
+    }
+}
+
 /// Each recurring visit moved to the place that suits its neighbours along
-/// the open path of `tour` from `origin`.
+/// the open path of `tour` from `origin`, a few rounds.
 fn place_along(tour: &[usize], origin: &[f64], places: &[Vec<Station>], recur: &mut [Station]) {
     for _ in 0..TOUR_REFINEMENTS {
-        for k in 0..tour.len() {
-            let before = match k {
-                0 => origin.to_vec(),
-                _ => recur[tour[k - 1]].point.clone(),
-            };
-            let after = tour.get(k + 1).map(|&a| recur[a].point.clone());
-            recur[tour[k]] = best_place(&places[tour[k]], &before, after.as_deref()).1;
-        }
+        place_visits(tour, Some(origin), places, recur);
     }
+}
+
+/// The visits' points, which order them.
+fn points(recur: &[Station]) -> Vec<Vec<f64>> {
+    recur.iter().map(|s| s.point.clone()).collect()
 }
 
 /// The lasso: start, the reach visits, then a short tour of the recurring
@@ -553,27 +578,17 @@ fn lasso(
         reach.push(station);
     }
     let mut recur: Vec<Station> = recur_places.iter().map(|p| p[0].clone()).collect();
-    let mut recur_points: Vec<Vec<f64>> = recur.iter().map(|s| s.point.clone()).collect();
-    let mut tour = nearest_neighbour(&last_reach, &recur_points);
-    two_opt(&recur_points, &mut tour, deadline);
+    let mut tour = nearest_neighbour(&last_reach, &points(&recur));
+    two_opt(&points(&recur), &mut tour, deadline);
     // A visit may be made anywhere in any of its places: move each to the
     // place and point nearest the middle of its neighbours in the tour, then
     // improve the tour again.
     for _ in 0..TOUR_REFINEMENTS {
-        let n = tour.len();
-        if n < 2 {
+        if tour.len() < 2 {
             break;
         }
-        for k in 0..n {
-            let (before, after) = (
-                &recur_points[tour[(k + n - 1) % n]],
-                &recur_points[tour[(k + 1) % n]],
-            );
-            let (_, station) = best_place(&recur_places[tour[k]], before, Some(after));
-            recur_points[tour[k]].clone_from(&station.point);
-            recur[tour[k]] = station;
-        }
-        two_opt(&recur_points, &mut tour, deadline);
+        place_visits(&tour, None, &recur_places, &mut recur);
+        two_opt(&points(&recur), &mut tour, deadline);
     }
     // Every goal is first seen once the tour has run all but its closing
     // leg: start it (in either direction) where the way from the prefix's
@@ -581,6 +596,7 @@ fn lasso(
     let n = tour.len();
     if n > 1 {
         let distance = crate::geometry::max_axis_distance;
+        let recur_points = points(&recur);
         let p = |k: usize| recur_points[tour[k % n]].as_slice();
         let total: f64 = (0..n).map(|k| distance(p(k), p(k + 1))).sum();
         let mut best = (f64::INFINITY, 0, false);

@@ -1176,6 +1176,27 @@ mod tests {
         }
     }
 
+    /// The stage of box `b`, leaving into `next`.
+    fn stage(b: &BoxRegion, next: Option<&BoxRegion>) -> Stage {
+        Stage {
+            inner: b.clone(),
+            entry: b.clone(),
+            exit: next.map_or(b.clone(), |n| b.intersection(n).unwrap()),
+        }
+    }
+
+    /// A double integrator in the plane under forward Euler, with no hurry.
+    fn double_integrator<'a>(init: &'a [f64], input: &'a BoxRegion, dt: f64) -> Chain<'a> {
+        Chain {
+            init,
+            input,
+            order: 2,
+            dt,
+            model: Model::Euler,
+            deadline: std::time::Instant::now() + std::time::Duration::from_secs(60),
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(300))]
 
@@ -1306,11 +1327,6 @@ mod tests {
         let slot = boxed(&[1.0, 0.49], &[3.0, 0.51]);
         let right = boxed(&[3.0, -1.0], &[6.0, 1.0]);
         let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
-        let stage = |b: &BoxRegion, next: Option<&BoxRegion>| Stage {
-            inner: b.clone(),
-            entry: b.clone(),
-            exit: next.map_or(b.clone(), |n| b.intersection(n).unwrap()),
-        };
         let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
         let stages = vec![
             stage(&start, Some(&left)),
@@ -1325,16 +1341,8 @@ mod tests {
             stage(&right, Some(&goal)),
             stage(&goal, None),
         ];
-        let input = boxed(&[-0.95, -0.95], &[0.95, 0.95]);
-        let init = vec![0.0; 4];
-        let chain = Chain {
-            init: &init,
-            input: &input,
-            order: 2,
-            dt: 0.02,
-            model: Model::Euler,
-            deadline: std::time::Instant::now() + std::time::Duration::from_secs(60),
-        };
+        let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
+        let chain = double_integrator(&init, &input, 0.02);
         let corners: Vec<Vec<f64>> = vec![vec![0.0, 0.0], vec![4.0, 0.5]];
         let blocking = choose_blocking(&stages, &corners, &[400.0; 10], 0.95, &chain);
         assert!(
@@ -1360,11 +1368,6 @@ mod tests {
         // [4, 5] x [-1, 1] and back round the free square.
         let square = boxed(&[-1.0, -1.0], &[6.0, 1.0]);
         let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
-        let stage = |b: &BoxRegion, next: Option<&BoxRegion>| Stage {
-            inner: b.clone(),
-            entry: b.clone(),
-            exit: next.map_or(b.clone(), |n| b.intersection(n).unwrap()),
-        };
         let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
         let stages = vec![
             stage(&start, Some(&square)),
@@ -1373,16 +1376,8 @@ mod tests {
             stage(&square, Some(&goal)),
             stage(&goal, None),
         ];
-        let input = boxed(&[-0.95, -0.95], &[0.95, 0.95]);
-        let init = vec![0.0; 4];
-        let chain = Chain {
-            init: &init,
-            input: &input,
-            order: 2,
-            dt: 0.05,
-            model: Model::Euler,
-            deadline: std::time::Instant::now() + std::time::Duration::from_secs(60),
-        };
+        let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
+        let chain = double_integrator(&init, &input, 0.05);
         let (prefix, cycle) = corridor_reference(&stages, 2, &chain).expect("a motion");
         let states: Vec<&Vec<f64>> = prefix.states.iter().chain(&cycle.states).collect();
         assert!(states.iter().all(|x| square.contains(&x[..2])));
