@@ -41,6 +41,18 @@ pub(super) struct Stage {
     exit: BoxRegion,
 }
 
+/// The stages of a corridor, in order.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Stages {
+    pub list: Vec<Stage>,
+    /// The cycle's first stage.
+    pub cycle_start: usize,
+    /// The stage whose arrival completes the first visit of every region of
+    /// the formula: the stages from it on do not delay the first cycle.
+    /// `list.len()` when that is not known.
+    pub all_visited: usize,
+}
+
 /// The largest share of an open axis's width kept free on each side.
 const MAX_MARGIN_SHARE: f64 = 0.25;
 
@@ -87,7 +99,7 @@ pub(super) fn stages(
     clearance: f64,
     same_word: &dyn Fn(&Cell, &Cell) -> bool,
     free: Option<&FreeSpace>,
-) -> (Vec<Stage>, usize) {
+) -> Stages {
     let cells = &corridor.cells;
     let last = cells.len() - 1;
     // The clearance asked for, else what the margin keeps.
@@ -158,7 +170,11 @@ pub(super) fn stages(
         });
         b += 1;
     }
-    (out, cycle_start)
+    Stages {
+        all_visited: out.len(),
+        list: out,
+        cycle_start,
+    }
 }
 
 /// Free space made of boxes, for growing stages of reach-or-recur witnesses
@@ -269,19 +285,17 @@ fn shy(x: f64) -> f64 {
 /// neighbours' boxes meet. A sample in the meeting of two consecutive boxes
 /// and the next in the second span a segment inside the second. `None` when
 /// some consecutive boxes do not meet, or the start is not in the first.
-fn grown_stages(
-    corridor: &Corridor,
-    margin: f64,
-    keep: f64,
-    free: &FreeSpace,
-) -> Option<(Vec<Stage>, usize)> {
+fn grown_stages(corridor: &Corridor, margin: f64, keep: f64, free: &FreeSpace) -> Option<Stages> {
     let cells = &corridor.cells;
     let start = &cells[0].point;
-    let mut boxes: Vec<(BoxRegion, bool)> = Vec::new();
+    let mut boxes: Vec<GrownBox> = Vec::new();
     let mut cycle_start = 0;
     for (i, c) in cells.iter().enumerate() {
         let mut limit = free.workspace.clone();
         let centre = c.cell.center();
+        let regions: Vec<usize> = (0..free.regions.len())
+            .filter(|&r| c.visit && free.regions[r].contains(&centre))
+            .collect();
         if c.visit {
             // Kept `margin` inside each region where it is wide enough, so
             // that tracking and the cycle's closure do not leave it.
@@ -297,50 +311,75 @@ fn grown_stages(
             }
         }
         let seed = shrunk(&c.cell, margin);
-        let b = if i == 0 {
-            seed
+        let (b, kept_off) = if i == 0 {
+            (seed, margin / 2.0)
         } else {
             // The clearance where the cell leaves room for it and the box
             // still meets the one before, else less. Until a box after the
             // start's holds the start, boxes must (the start's own cell may
             // come after a cell whose closure only touches it).
-            let start_held = boxes.get(1).is_some_and(|b| b.0.contains(start));
+            let start_held = boxes.get(1).is_some_and(|b| b.inner.contains(start));
             let joins = |b: &BoxRegion| {
                 (start_held || b.contains(start))
-                    && boxes.last().is_none_or(|p| p.0.intersection(b).is_some())
+                    && boxes
+                        .last()
+                        .is_none_or(|p| p.inner.intersection(b).is_some())
             };
-            let candidates: Vec<BoxRegion> = [keep, keep / 2.0, keep / 4.0, keep / 8.0]
+            let candidates: Vec<(BoxRegion, f64)> = [keep, keep / 2.0, keep / 4.0, keep / 8.0]
                 .into_iter()
                 .filter(|&k| k > margin / 2.0)
                 .chain([margin / 2.0])
                 .filter_map(|k| {
                     let carved = free.carve(seed.clone(), k)?;
                     free.admits(&carved, &limit, k)
-                        .then(|| free.grow(carved, &limit, k))
+                        .then(|| (free.grow(carved, &limit, k), k))
                 })
                 .collect();
             candidates
                 .iter()
-                .find(|b| joins(b))
+                .find(|(b, _)| joins(b))
                 .or(candidates.last())
                 .cloned()
-                .unwrap_or(seed)
+                .unwrap_or((seed, margin / 2.0))
+        };
+        // A visit needs only the sample that arrives in its regions: the
+        // rest of the stage may run on through free space (to brake or turn
+        // at speed). A face to visit keeps its stage on the face.
+        let open = (0..b.dims()).all(|j| b.lo[j] < b.hi[j]);
+        let grown = if c.visit && open && i > 0 {
+            GrownBox {
+                inner: free.grow(b.clone(), &free.workspace, kept_off),
+                arrival: b,
+                pinned: true,
+                regions,
+            }
+        } else {
+            let pinned = i == 0 || c.visit || i == corridor.cycle_start || i + 1 == cells.len();
+            GrownBox {
+                arrival: b.clone(),
+                inner: b,
+                pinned,
+                regions,
+            }
         };
         if i == corridor.cycle_start {
             cycle_start = boxes.len();
         }
-        let pinned = i == 0 || c.visit || i == corridor.cycle_start || i + 1 == cells.len();
-        if boxes.last() != Some(&(b.clone(), false)) || pinned {
-            boxes.push((b, pinned));
+        if grown.pinned
+            || boxes
+                .last()
+                .is_none_or(|last| last.pinned || last.inner != grown.inner)
+        {
+            boxes.push(grown);
         }
     }
     // Drop a free stage whose neighbours meet.
-    let mut kept: Vec<(BoxRegion, bool)> = Vec::with_capacity(boxes.len());
+    let mut kept: Vec<GrownBox> = Vec::with_capacity(boxes.len());
     let mut kept_cycle_start = 0;
     for (i, stage) in boxes.into_iter().enumerate() {
         while kept.len() >= 2 {
             let (last, before) = (&kept[kept.len() - 1], &kept[kept.len() - 2]);
-            if last.1 || before.0.intersection(&stage.0).is_none() {
+            if last.pinned || before.inner.intersection(&stage.arrival).is_none() {
                 break;
             }
             kept.pop();
@@ -350,22 +389,55 @@ fn grown_stages(
         }
         kept.push(stage);
     }
-    if !kept[1].0.contains(start) {
+    if !kept[1].inner.contains(start) {
         return None;
     }
     let mut stages = Vec::with_capacity(kept.len());
-    for (i, (b, _)) in kept.iter().enumerate() {
+    for (i, b) in kept.iter().enumerate() {
+        // The cycle's first sample is also its last: where the cycle's
+        // first stage is arrived at.
+        let entry = if i == kept_cycle_start {
+            b.arrival.clone()
+        } else {
+            b.inner.clone()
+        };
         let exit = match kept.get(i + 1) {
-            Some(next) => b.intersection(&next.0)?,
-            None => b.clone(),
+            Some(next) => b.inner.intersection(&next.arrival)?,
+            None => b.inner.clone(),
         };
         stages.push(Stage {
-            inner: b.clone(),
-            entry: b.clone(),
+            inner: b.inner.clone(),
+            entry,
             exit,
         });
     }
-    Some((stages, kept_cycle_start))
+    let mut seen = vec![false; free.regions.len()];
+    let all_visited = kept
+        .iter()
+        .position(|b| {
+            b.regions.iter().for_each(|&r| seen[r] = true);
+            !seen.is_empty() && seen.iter().all(|&s| s)
+        })
+        .unwrap_or(stages.len());
+    Some(Stages {
+        list: stages,
+        cycle_start: kept_cycle_start,
+        all_visited,
+    })
+}
+
+/// A stage's box grown into free space, while the formula is built.
+struct GrownBox {
+    /// Where its samples lie.
+    inner: BoxRegion,
+    /// Where the sample that arrives from the stage before lies (a visit's
+    /// regions), inside `inner`.
+    arrival: BoxRegion,
+    /// Kept even where its neighbours meet (the start, visits, the cycle's
+    /// ends).
+    pinned: bool,
+    /// The regions of the formula its arrival visits.
+    regions: Vec<usize>,
 }
 
 /// What the program needs besides the stages.
@@ -403,6 +475,13 @@ const BUDGET_SHARE: f64 = 0.02;
 /// The most time, in seconds, the search spends however long the motion.
 const MAX_BUDGET: f64 = 1.0;
 
+/// Highest order whose stages after the first cycle's last visit are given
+/// time to spare (a first-order chain arrives at speed and stops at once,
+/// so it needs none). Above it the search runs out of budget on the larger
+/// programs before it gains from the spare time (scale-order r = 7 to 12:
+/// 9 of 12 instances slower with it).
+const SPARE_MAX_ORDER: usize = 6;
+
 /// Bisection steps on the time scale.
 const BISECTION_STEPS: usize = 7;
 
@@ -412,10 +491,10 @@ const SOLVER_ITERATIONS: u32 = 60;
 /// The prefix and cycle references of the fastest motion found through the
 /// stages, or `None` when none was found within the limits.
 pub(super) fn corridor_reference(
-    stages: &[Stage],
-    cycle_start: usize,
+    corridor: &Stages,
     chain: &Chain,
 ) -> Option<(Reference, Reference)> {
+    let (stages, cycle_start) = (&corridor.list[..], corridor.cycle_start);
     let began = std::time::Instant::now();
     if stages.len() < 2 || chain.order > MAX_ORDER {
         return None;
@@ -479,19 +558,43 @@ pub(super) fn corridor_reference(
             }
         }
     }
+    // The stages after the first cycle's last visit do not delay it: they
+    // start with time to spare (to brake and turn after arriving at speed)
+    // and are shortened only once the others are.
+    let late = if (2..=SPARE_MAX_ORDER).contains(&chain.order) {
+        corridor.all_visited.max(1) - 1
+    } else {
+        legs.len()
+    };
+    // The search's time is spent holding the chain at rest, so a long
+    // motion is worth more of it: up to a share of the motion's own time
+    // (without the spare).
+    let planned = whole.iter().sum::<f64>() * chain.dt;
+    let rest_to_rest = per_leg.clone();
+    for weights in [&mut whole, &mut per_leg] {
+        for (w, stage) in weights.iter_mut().zip(&stages[1..]).skip(late) {
+            let b = &stage.inner;
+            let size = (0..d).map(|j| b.hi[j] - b.lo[j]).fold(0.0, f64::max);
+            *w = w.max(single(0.5 * size));
+        }
+    }
     // Coarse blocks solve fast but hold inputs long; finer ones are tried
     // where coarse ones find no motion at all.
     let blockings: Vec<Blocking> = std::iter::successors(
-        Some(choose_blocking(stages, &corners, &per_leg, bound, chain)),
+        Some(choose_blocking(
+            stages,
+            &corners,
+            &rest_to_rest,
+            &per_leg,
+            bound,
+            chain,
+        )),
         Blocking::halved,
     )
     .collect();
     let solve = |counts: &[usize], level: usize| {
         solve_all(stages, cycle_start, counts, &blockings[level], chain)
     };
-    // The search's time is spent holding the chain at rest, so a long
-    // motion is worth more of it: up to a share of the motion's own time.
-    let planned = whole.iter().sum::<f64>() * chain.dt;
     let worth = std::time::Duration::from_secs_f64((BUDGET_SHARE * planned).clamp(0.0, MAX_BUDGET));
     let deadline = chain.deadline.max(began + worth);
     let mut found: Option<(Vec<usize>, usize)> = None;
@@ -500,10 +603,15 @@ pub(super) fn corridor_reference(
             break;
         }
         let feasible = |c: &[usize], level: usize| solve(c, level).is_some();
-        let Some(counts) = fastest_counts(&weights, deadline, blockings.len(), &feasible) else {
+        let Some(counts) = fastest_counts(&weights, late, deadline, blockings.len(), &feasible)
+        else {
             continue;
         };
-        let steps = |c: &(Vec<usize>, usize)| c.0.iter().sum::<usize>();
+        // The first cycle first, then the whole.
+        let steps = |c: &(Vec<usize>, usize)| {
+            let early: usize = c.0[..late.min(c.0.len())].iter().sum();
+            (early, c.0.iter().sum::<usize>())
+        };
         if found.as_ref().is_none_or(|f| steps(&counts) < steps(f)) {
             found = Some(counts);
         }
@@ -572,21 +680,25 @@ fn along_one_move(legs: &[f64], bound: f64, chain: &Chain) -> Vec<f64> {
 }
 
 /// The fewest block counts found from `weights` (steps per stage), and the
-/// level of blocking (of `levels`, coarsest first) they solve with: the
-/// weights scaled down by bisection from where they first solve, then each
-/// stage trimmed alone as far as the others allow.
+/// level of blocking (of `levels`, coarsest first) they solve with, the
+/// stages before `late` first: the weights scaled down by bisection from
+/// where they first solve (the late ones kept), then each stage trimmed
+/// alone as far as the others allow, the early ones before the late.
 fn fastest_counts(
     weights: &[f64],
+    late: usize,
     deadline: std::time::Instant,
     levels: usize,
     feasible: &dyn Fn(&[usize], usize) -> bool,
 ) -> Option<(Vec<usize>, usize)> {
-    let scaled = |scale: f64| -> Option<Vec<usize>> {
+    let late = late.min(weights.len());
+    let scaled = |early: f64, rest: f64| -> Option<Vec<usize>> {
         // The closing stage's last block end is the cycle's first again.
         // Sizes are checked in floating point before any count is made.
         let steps: Vec<f64> = weights
             .iter()
-            .map(|w| (scale * w).ceil().max(1.0))
+            .enumerate()
+            .map(|(s, w)| (if s < late { early } else { rest } * w).ceil().max(1.0))
             .collect();
         let total: f64 = steps.iter().sum();
         (total <= MAX_PLANNED_SAMPLES as f64).then(|| steps.iter().map(|&n| n as usize).collect())
@@ -600,19 +712,21 @@ fn fastest_counts(
             &[1.0, 1.5]
         };
         scales.iter().find_map(|&scale| {
-            let counts = scaled(scale).filter(|c| feasible(c, level))?;
+            let counts = scaled(scale, scale).filter(|c| feasible(c, level))?;
             Some((counts, scale, level))
         })
     })?;
     let feasible = |counts: &[usize]| feasible(counts, level);
+    let late_scale = if late == 0 { 0.0 } else { high };
     let mut low = 0.0;
-    let late = || std::time::Instant::now() > deadline;
+    let late_now = || std::time::Instant::now() > deadline;
     for _ in 0..BISECTION_STEPS {
-        if late() {
+        if late_now() {
             return Some((counts, level));
         }
         let middle = 0.5 * (low + high);
-        match scaled(middle).filter(|c| feasible(c)) {
+        let rest = if late == 0 { middle } else { late_scale };
+        match scaled(middle, rest).filter(|c| feasible(c)) {
             Some(found) => {
                 counts = found;
                 high = middle;
@@ -621,24 +735,29 @@ fn fastest_counts(
         }
     }
     // Coarse to fine: every stage halved as long as it solves, then cut by
-    // a fifth, then by a twentieth.
-    for share in TRIM_SHARES {
-        for s in 0..counts.len() {
-            loop {
-                if late() {
-                    return Some((counts, level));
+    // a fifth, then by a twentieth; the early stages before the late.
+    for part in [0..late, late..counts.len()] {
+        for share in TRIM_SHARES {
+            for s in part.clone() {
+                loop {
+                    if late_now() {
+                        return Some((counts, level));
+                    }
+                    let mut trial = counts.clone();
+                    trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
+                    if trial[s] == counts[s] || !feasible(&trial) {
+                        break;
+                    }
+                    counts = trial;
                 }
-                let mut trial = counts.clone();
-                trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
-                if trial[s] == counts[s] || !feasible(&trial) {
-                    break;
-                }
-                counts = trial;
             }
         }
     }
     Some((counts, level))
 }
+
+/// The most a stage's blocks are lengthened for the time it has to spare.
+const MAX_STRETCH: f64 = 8.0;
 
 /// Shares of a stage's time kept when trimming stages one by one.
 const TRIM_SHARES: [f64; 3] = [0.5, 0.8, 0.95];
@@ -655,6 +774,7 @@ fn choose_blocking(
     stages: &[Stage],
     corners: &[Vec<f64>],
     weights: &[f64],
+    spare: &[f64],
     bound: f64,
     chain: &Chain,
 ) -> Blocking {
@@ -686,17 +806,31 @@ fn choose_blocking(
         }
     }
     let longest_block = ((total / PROGRAM_SAMPLES).ceil() as usize).max(1);
-    let blocks: Vec<Block> = (0..=longest_block)
+    // A stage given time to spare spends it in longer blocks, up to
+    // MAX_STRETCH times, so that the program does not grow with it.
+    let stretched: Vec<usize> = std::iter::once(1.0)
+        .chain(spare.iter().zip(weights).map(|(s, w)| s / w))
+        .map(|stretch| {
+            let stretch = if stretch.is_finite() {
+                stretch.clamp(1.0, MAX_STRETCH)
+            } else {
+                1.0
+            };
+            (longest_block as f64 * stretch).round() as usize
+        })
+        .collect();
+    let blocks: Vec<Block> = (0..=stretched.iter().copied().max().unwrap_or(1))
         .map(|steps| Block::of(steps.max(1), &peaks, bound, chain.dt))
         .collect();
     let lengths: Vec<usize> = stages
         .iter()
-        .map(|stage| {
+        .zip(stretched)
+        .map(|(stage, longest)| {
             let narrowest = [&stage.inner, &stage.entry]
                 .into_iter()
                 .flat_map(|b| (0..b.dims()).map(|j| b.hi[j] - b.lo[j]))
                 .fold(f64::INFINITY, f64::min);
-            let mut steps = longest_block;
+            let mut steps = longest;
             while steps > 1 && 2.0 * blocks[steps].margin >= narrowest / 4.0 {
                 steps /= 2;
             }
@@ -1153,6 +1287,7 @@ impl AxisProgram<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::plan::CorridorCell;
     use proptest::prelude::*;
 
     fn boxed(lo: &[f64], hi: &[f64]) -> BoxRegion {
@@ -1182,6 +1317,15 @@ mod tests {
             inner: b.clone(),
             entry: b.clone(),
             exit: next.map_or(b.clone(), |n| b.intersection(n).unwrap()),
+        }
+    }
+
+    /// Stages whose visits are not known.
+    fn unvisited(list: Vec<Stage>, cycle_start: usize) -> Stages {
+        Stages {
+            all_visited: list.len(),
+            list,
+            cycle_start,
         }
     }
 
@@ -1344,14 +1488,14 @@ mod tests {
         let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
         let chain = double_integrator(&init, &input, 0.02);
         let corners: Vec<Vec<f64>> = vec![vec![0.0, 0.0], vec![4.0, 0.5]];
-        let blocking = choose_blocking(&stages, &corners, &[400.0; 10], 0.95, &chain);
+        let blocking = choose_blocking(&stages, &corners, &[400.0; 10], &[400.0; 10], 0.95, &chain);
         assert!(
             blocking.lengths[2] < blocking.lengths[1],
             "{:?}",
             blocking.lengths
         );
         assert!(blocking.lengths[1] > 1 && blocking.lengths[3] > 1);
-        let (prefix, cycle) = corridor_reference(&stages, 4, &chain).expect("a motion");
+        let (prefix, cycle) = corridor_reference(&unvisited(stages, 4), &chain).expect("a motion");
         let corridor = [&left, &slot, &right];
         for x in prefix.states.iter().chain(&cycle.states) {
             assert!(
@@ -1359,6 +1503,61 @@ mod tests {
                 "{x:?} left the corridor"
             );
         }
+        assert!(cycle.states.iter().any(|x| goal.contains(&x[..2])));
+    }
+
+    #[test]
+    fn a_visit_is_made_at_speed_and_the_run_brakes_beyond_the_goal() {
+        // From rest at the origin to the goal [4, 5] x [-1, 1] of an empty
+        // workspace, again and again (the cycle is the goal's cell).
+        let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
+        let mut free = free_space(&[]);
+        free.regions.push(goal.clone());
+        let cell = |lo: &[f64], hi: &[f64], visit: bool| CorridorCell {
+            cell: Cell::open_interior(&boxed(lo, hi)),
+            point: lo.iter().zip(hi).map(|(a, b)| 0.5 * (a + b)).collect(),
+            visit,
+        };
+        let corridor = Corridor {
+            cells: vec![
+                CorridorCell {
+                    cell: Cell {
+                        lo: vec![0.0, 0.0],
+                        hi: vec![0.0, 0.0],
+                    },
+                    point: vec![0.0, 0.0],
+                    visit: true,
+                },
+                cell(&[-10.0, -1.0], &[4.0, 1.0], false),
+                cell(&[4.0, -1.0], &[5.0, 1.0], true),
+                cell(&[4.0, -1.0], &[5.0, 1.0], true),
+            ],
+            cycle_start: 2,
+        };
+        let grown = stages(&corridor, 1e-3, 0.0, &|_, _| true, Some(&free));
+        let visit = grown.cycle_start;
+        assert_eq!(grown.all_visited, visit, "{grown:?}");
+        let goal_has = |b: &BoxRegion| goal.contains(&b.lo) && goal.contains(&b.hi);
+        // Arrival in the goal, the rest of the stage free to run on.
+        assert!(goal_has(&grown.list[visit - 1].exit), "{grown:?}");
+        assert!(goal_has(&grown.list[visit].entry), "{grown:?}");
+        assert!(
+            grown.list[visit].inner.hi[0] > goal.hi[0] + 1.0,
+            "{grown:?}"
+        );
+        let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
+        let chain = double_integrator(&init, &input, 0.02);
+        let (prefix, cycle) = corridor_reference(&grown, &chain).expect("a motion");
+        let arrival = prefix
+            .states
+            .iter()
+            .chain(&cycle.states)
+            .position(|x| goal.contains(&x[..2]))
+            .expect("the goal is visited");
+        // Stopping at the goal's near face takes 2 sqrt(4 / 0.95) = 4.10 s;
+        // with room to brake beyond it the run gets there sooner.
+        let seconds = arrival as f64 * chain.dt;
+        assert!(seconds < 3.8, "first visit at {seconds} s");
         assert!(cycle.states.iter().any(|x| goal.contains(&x[..2])));
     }
 
@@ -1378,7 +1577,7 @@ mod tests {
         ];
         let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
         let chain = double_integrator(&init, &input, 0.05);
-        let (prefix, cycle) = corridor_reference(&stages, 2, &chain).expect("a motion");
+        let (prefix, cycle) = corridor_reference(&unvisited(stages, 2), &chain).expect("a motion");
         let states: Vec<&Vec<f64>> = prefix.states.iter().chain(&cycle.states).collect();
         assert!(states.iter().all(|x| square.contains(&x[..2])));
         assert!(prefix

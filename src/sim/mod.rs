@@ -541,7 +541,7 @@ pub fn motion(
             input.lo.iter().map(|v| v * share).collect(),
             input.hi.iter().map(|v| v * share).collect(),
         );
-        let (stages, cycle_start) = corridor::stages(
+        let stages = corridor::stages(
             &polyline.corridor,
             how.margin,
             how.clearance,
@@ -557,12 +557,10 @@ pub fn motion(
             deadline: std::time::Instant::now() + how.budget,
         };
         return Ok(
-            corridor::corridor_reference(&stages, cycle_start, &chain).map(|(prefix, cycle)| {
-                Motion {
-                    prefix,
-                    cycle,
-                    rest,
-                }
+            corridor::corridor_reference(&stages, &chain).map(|(prefix, cycle)| Motion {
+                prefix,
+                cycle,
+                rest,
             }),
         );
     }
