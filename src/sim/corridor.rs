@@ -717,15 +717,16 @@ fn fastest_counts(
         })
     })?;
     let feasible = |counts: &[usize]| feasible(counts, level);
-    let late_scale = if late == 0 { 0.0 } else { high };
+    // The late stages keep the scale they first solved at.
+    let spared = high;
     let mut low = 0.0;
-    let late_now = || std::time::Instant::now() > deadline;
+    let past_deadline = || std::time::Instant::now() > deadline;
     for _ in 0..BISECTION_STEPS {
-        if late_now() {
+        if past_deadline() {
             return Some((counts, level));
         }
         let middle = 0.5 * (low + high);
-        let rest = if late == 0 { middle } else { late_scale };
+        let rest = if late == 0 { middle } else { spared };
         match scaled(middle, rest).filter(|c| feasible(c)) {
             Some(found) => {
                 counts = found;
@@ -740,7 +741,7 @@ fn fastest_counts(
         for share in TRIM_SHARES {
             for s in part.clone() {
                 loop {
-                    if late_now() {
+                    if past_deadline() {
                         return Some((counts, level));
                     }
                     let mut trial = counts.clone();
@@ -769,7 +770,9 @@ const PROGRAM_SAMPLES: f64 = 120.0;
 /// [`PROGRAM_SAMPLES`] samples, shortened while the margin they need would
 /// not fit in that stage's box; single samples in a stage with an axis of
 /// zero width (a face must be hit exactly). A narrow stage so costs samples
-/// only where it is, not along the whole corridor.
+/// only where it is, not along the whole corridor. `weights` are the steps
+/// per stage after the start's the program is sized by, `spare` the steps
+/// it is given (more where it has time to spare).
 fn choose_blocking(
     stages: &[Stage],
     corners: &[Vec<f64>],
