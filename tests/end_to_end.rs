@@ -229,6 +229,39 @@ fn blending_and_the_corridor_are_faster_and_verify() {
     );
 }
 
+/// A trial window that sees every goal but closes no cycle keeps the
+/// corridor's run (every goal seen, nothing violated, not called verified)
+/// instead of falling back to stopping at waypoints, which in 10 s sees
+/// only the first goal.
+#[test]
+fn a_window_too_short_for_a_cycle_keeps_the_fastest_safe_run() {
+    let src = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/surveillance-1d.spec"
+    ))
+    .unwrap();
+    let p = spec::parse("s", &src).unwrap();
+    let run = synthesize(
+        &p,
+        &SynthOptions {
+            sim: SimOptions {
+                duration: Some(10.0),
+                ..SimOptions::default()
+            },
+            ..SynthOptions::default()
+        },
+    );
+    assert_eq!(run.motion, Some(MotionKind::Corridor));
+    assert!(!run.verified());
+    assert!(matches!(
+        run.failure,
+        Some(chainsynth::synth::SynthFailure::NoCompleteCycle)
+    ));
+    let check = run.check.unwrap();
+    assert!(check.violations.is_empty() && check.formula_holds.is_none());
+    assert!(check.all_visited_at[0] < 10.0, "{:?}", check.all_visited_at);
+}
+
 /// A requested clearance keeps the run further from the obstacles, and the
 /// check states a lower bound on the distance that the samples confirm.
 #[test]

@@ -692,70 +692,99 @@ fn fastest_counts(
     feasible: &dyn Fn(&[usize], usize) -> bool,
 ) -> Option<(Vec<usize>, usize)> {
     let late = late.min(weights.len());
-    let scaled = |early: f64, rest: f64| -> Option<Vec<usize>> {
+    let scaled = |scale: f64| -> Option<Vec<usize>> {
         // The closing stage's last block end is the cycle's first again.
         // Sizes are checked in floating point before any count is made.
         let steps: Vec<f64> = weights
             .iter()
-            .enumerate()
-            .map(|(s, w)| (if s < late { early } else { rest } * w).ceil().max(1.0))
+            .map(|w| (scale * w).ceil().max(1.0))
             .collect();
         let total: f64 = steps.iter().sum();
         (total <= MAX_PLANNED_SAMPLES as f64).then(|| steps.iter().map(|&n| n as usize).collect())
     };
     // A blocking that needs much more time than rest to rest is too coarse:
     // the finest one is the last resort.
-    let (mut counts, mut high, level) = (0..levels).find_map(|level| {
+    let (mut counts, high, level) = (0..levels).find_map(|level| {
         let scales: &[f64] = if level + 1 == levels {
             &[1.0, 1.5, 2.5]
         } else {
             &[1.0, 1.5]
         };
         scales.iter().find_map(|&scale| {
-            let counts = scaled(scale, scale).filter(|c| feasible(c, level))?;
+            let counts = scaled(scale).filter(|c| feasible(c, level))?;
             Some((counts, scale, level))
         })
     })?;
-    let feasible = |counts: &[usize]| feasible(counts, level);
-    // The late stages keep the scale they first solved at.
-    let spared = high;
-    let mut low = 0.0;
-    let past_deadline = || std::time::Instant::now() > deadline;
-    for _ in 0..BISECTION_STEPS {
-        if past_deadline() {
-            return Some((counts, level));
+    // Bisection and trimming meet the same counts again: each is solved once.
+    let known = std::cell::RefCell::new(std::collections::HashMap::<Vec<usize>, bool>::new());
+    known.borrow_mut().insert(counts.clone(), true);
+    let feasible = |counts: &[usize]| {
+        if let Some(&answer) = known.borrow().get(counts) {
+            return answer;
         }
-        let middle = 0.5 * (low + high);
-        let rest = if late == 0 { middle } else { spared };
-        match scaled(middle, rest).filter(|c| feasible(c)) {
-            Some(found) => {
-                counts = found;
-                high = middle;
+        let answer = feasible(counts, level);
+        known.borrow_mut().insert(counts.to_vec(), answer);
+        answer
+    };
+    // The late stages set the length of later cycles (and whether one fits
+    // in a trial), so they keep a share of the time to be scaled down in,
+    // before any stage is trimmed alone.
+    let now = std::time::Instant::now();
+    let early_deadline = if late < counts.len() {
+        now + deadline.saturating_duration_since(now).mul_f64(EARLY_SHARE)
+    } else {
+        deadline
+    };
+    // The stages of `part` scaled down together by bisection from `high`,
+    // the others as they are.
+    let bisect = |counts: &mut Vec<usize>, part: std::ops::Range<usize>, until| {
+        let (mut low, mut high) = (0.0, high);
+        for _ in 0..BISECTION_STEPS {
+            if std::time::Instant::now() > until {
+                return;
             }
-            None => low = middle,
+            let middle = 0.5 * (low + high);
+            let mut trial = counts.clone();
+            for s in part.clone() {
+                trial[s] = (middle * weights[s]).ceil().max(1.0) as usize;
+            }
+            if feasible(&trial) {
+                *counts = trial;
+                high = middle;
+            } else {
+                low = middle;
+            }
         }
-    }
-    // Coarse to fine: every stage halved as long as it solves, then cut by
-    // a fifth, then by a twentieth; the early stages before the late.
-    for part in [0..late, late..counts.len()] {
+    };
+    // Each stage of `part` alone, coarse to fine: halved as long as it
+    // solves, then cut by a fifth, then by a twentieth.
+    let trim = |counts: &mut Vec<usize>, part: std::ops::Range<usize>, until| {
         for share in TRIM_SHARES {
             for s in part.clone() {
                 loop {
-                    if past_deadline() {
-                        return Some((counts, level));
+                    if std::time::Instant::now() > until {
+                        return;
                     }
                     let mut trial = counts.clone();
                     trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
                     if trial[s] == counts[s] || !feasible(&trial) {
                         break;
                     }
-                    counts = trial;
+                    *counts = trial;
                 }
             }
         }
-    }
+    };
+    bisect(&mut counts, 0..late, early_deadline);
+    bisect(&mut counts, late..weights.len(), deadline);
+    trim(&mut counts, 0..late, deadline);
+    trim(&mut counts, late..weights.len(), deadline);
     Some((counts, level))
 }
+
+/// The share of the search's time the stages before the first cycle's last
+/// visit are scaled down in, when later stages have time to spare.
+const EARLY_SHARE: f64 = 0.6;
 
 /// The most a stage's blocks are lengthened for the time it has to spare.
 const MAX_STRETCH: f64 = 8.0;
@@ -1562,6 +1591,37 @@ mod tests {
         let seconds = arrival as f64 * chain.dt;
         assert!(seconds < 3.8, "first visit at {seconds} s");
         assert!(cycle.states.iter().any(|x| goal.contains(&x[..2])));
+    }
+
+    /// The early stages are shortened first and the late ones after, each
+    /// as far as it solves, and no counts are solved twice (an empty part's
+    /// bisection once solved the same counts at every step, 7 programs of
+    /// a 150 ms budget lost).
+    #[test]
+    fn the_search_shortens_early_then_late_stages_and_solves_nothing_twice() {
+        let solved = std::cell::RefCell::new(Vec::<Vec<usize>>::new());
+        let feasible = |c: &[usize], _: usize| {
+            solved.borrow_mut().push(c.to_vec());
+            c[0] >= 10 && c[1] >= 30 && c[2] >= 5
+        };
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+        for late in [0, 2, 3] {
+            solved.borrow_mut().clear();
+            let (counts, level) =
+                fastest_counts(&[100.0, 100.0, 100.0], late, deadline, 1, &feasible).unwrap();
+            assert_eq!(level, 0);
+            assert!(
+                (10..=11).contains(&counts[0])
+                    && (30..=32).contains(&counts[1])
+                    && (5..=6).contains(&counts[2]),
+                "late {late}: {counts:?}"
+            );
+            let mut calls = solved.borrow().clone();
+            let all = calls.len();
+            calls.sort();
+            calls.dedup();
+            assert_eq!(calls.len(), all, "late {late}: counts solved twice");
+        }
     }
 
     #[test]

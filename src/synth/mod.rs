@@ -538,8 +538,13 @@ fn synthesize_judged(
             if matches!(attempted, Ok(Some(_))) {
                 run.motion = Some(moving.kind());
             }
+            // A run whose window is too short to close a cycle is kept
+            // once it has seen every goal safely: a slower kind would see
+            // them later, and is no likelier to close a cycle.
             match &attempted {
-                Ok(Some((_, check, _))) if check.verified() => break,
+                Ok(Some((_, check, _))) if check.verified() || check.every_goal_seen_safely() => {
+                    break
+                }
                 Err(_) => break,
                 _ => {}
             }

@@ -77,6 +77,16 @@ impl TrajectoryCheck {
             && self.periodic
             && self.deadlines.iter().all(|d| d.holds)
     }
+
+    /// Whether the run, too short for its formula to be evaluated, broke
+    /// nothing it could be checked against and saw every goal: all that its
+    /// window can show.
+    pub fn every_goal_seen_safely(&self) -> bool {
+        self.violations.is_empty()
+            && self.formula_holds.is_none()
+            && !self.all_visited_at.is_empty()
+            && self.deadlines.iter().all(|d| d.holds)
+    }
 }
 
 pub(super) fn shape_contains(s: &Shape, y: &[f64]) -> bool {
