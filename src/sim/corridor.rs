@@ -726,15 +726,6 @@ fn fastest_counts(
         known.borrow_mut().insert(counts.to_vec(), answer);
         answer
     };
-    // The late stages set the length of later cycles (and whether one fits
-    // in a trial), so they keep a share of the time to be scaled down in,
-    // before any stage is trimmed alone.
-    let now = std::time::Instant::now();
-    let early_deadline = if late < counts.len() {
-        now + deadline.saturating_duration_since(now).mul_f64(EARLY_SHARE)
-    } else {
-        deadline
-    };
     // The stages of `part` scaled down together by bisection from `high`,
     // the others as they are.
     let bisect = |counts: &mut Vec<usize>, part: std::ops::Range<usize>, until| {
@@ -775,16 +766,13 @@ fn fastest_counts(
             }
         }
     };
-    bisect(&mut counts, 0..late, early_deadline);
-    bisect(&mut counts, late..weights.len(), deadline);
+    // The first cycle first; the late stages after, as time allows.
+    bisect(&mut counts, 0..late, deadline);
     trim(&mut counts, 0..late, deadline);
+    bisect(&mut counts, late..weights.len(), deadline);
     trim(&mut counts, late..weights.len(), deadline);
     Some((counts, level))
 }
-
-/// The share of the search's time the stages before the first cycle's last
-/// visit are scaled down in, when later stages have time to spare.
-const EARLY_SHARE: f64 = 0.6;
 
 /// The most a stage's blocks are lengthened for the time it has to spare.
 const MAX_STRETCH: f64 = 8.0;
