@@ -44,6 +44,7 @@ pub(super) struct Stage {
 /// The stages of a corridor, in order.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct Stages {
+    /// The stages, the start's first.
     pub list: Vec<Stage>,
     /// The cycle's first stage.
     pub cycle_start: usize,
@@ -728,10 +729,11 @@ fn fastest_counts(
     };
     // The stages of `part` scaled down together by bisection from `high`,
     // the others as they are.
-    let bisect = |counts: &mut Vec<usize>, part: std::ops::Range<usize>, until| {
+    let past_deadline = || std::time::Instant::now() > deadline;
+    let bisect = |counts: &mut Vec<usize>, part: std::ops::Range<usize>| {
         let (mut low, mut high) = (0.0, high);
         for _ in 0..BISECTION_STEPS {
-            if std::time::Instant::now() > until {
+            if past_deadline() {
                 return;
             }
             let middle = 0.5 * (low + high);
@@ -749,11 +751,11 @@ fn fastest_counts(
     };
     // Each stage of `part` alone, coarse to fine: halved as long as it
     // solves, then cut by a fifth, then by a twentieth.
-    let trim = |counts: &mut Vec<usize>, part: std::ops::Range<usize>, until| {
+    let trim = |counts: &mut Vec<usize>, part: std::ops::Range<usize>| {
         for share in TRIM_SHARES {
             for s in part.clone() {
                 loop {
-                    if std::time::Instant::now() > until {
+                    if past_deadline() {
                         return;
                     }
                     let mut trial = counts.clone();
@@ -767,10 +769,10 @@ fn fastest_counts(
         }
     };
     // The first cycle first; the late stages after, as time allows.
-    bisect(&mut counts, 0..late, deadline);
-    trim(&mut counts, 0..late, deadline);
-    bisect(&mut counts, late..weights.len(), deadline);
-    trim(&mut counts, late..weights.len(), deadline);
+    bisect(&mut counts, 0..late);
+    trim(&mut counts, 0..late);
+    bisect(&mut counts, late..weights.len());
+    trim(&mut counts, late..weights.len());
     Some((counts, level))
 }
 
