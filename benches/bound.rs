@@ -73,19 +73,11 @@ fn reaches(problem: &OneAxis, k: usize) -> bool {
         bound(x(i + 1, 0), -1.0, -lo);
     }
     let vars = n + n * r;
-    rows.sort_by_key(|&(i, j, _)| (j, i));
-    let mut colptr = vec![0; vars + 1];
-    for &(_, j, _) in &rows {
-        colptr[j + 1] += 1;
-    }
-    for j in 0..vars {
-        colptr[j + 1] += colptr[j];
-    }
-    let a = CscMatrix::new(
+    let a = CscMatrix::new_from_triplets(
         row,
         vars,
-        colptr,
         rows.iter().map(|t| t.0).collect(),
+        rows.iter().map(|t| t.1).collect(),
         rows.iter().map(|t| t.2).collect(),
     );
     let p = CscMatrix::zeros((vars, vars));

@@ -5,7 +5,7 @@ mod common;
 
 use chainsynth::certificate::Certificate;
 use chainsynth::product::{decide, DecideOptions, Realizability, Refutation, Verdict};
-use chainsynth::spec::{self, Problem};
+use chainsynth::spec::Problem;
 use chainsynth::verify::{verify_certificate, CertificateCheck};
 
 const SETS: [&str; 5] = [
@@ -63,12 +63,7 @@ fn assert_certificates_hold(cases: Vec<(String, Problem)>) -> usize {
 
 #[test]
 fn tampered_certificates_are_rejected() {
-    let src = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/specs/surveillance-2d.spec"
-    ))
-    .unwrap();
-    let p = spec::parse("s", &src).unwrap();
+    let p = common::shipped_spec("surveillance-2d.spec");
     let (verdict, _) = decide(&p, &DecideOptions::default());
     let Realizability::Realizable(w) = &verdict else {
         panic!("realizable")

@@ -97,12 +97,7 @@ fn every_realizable_world_formula_verifies_in_both_models() {
 
 #[test]
 fn bounded_disturbance_below_the_margin_stays_verified() {
-    let src = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/specs/surveillance-2d.spec"
-    ))
-    .unwrap();
-    let p = spec::parse("s", &src).unwrap();
+    let p = common::shipped_spec("surveillance-2d.spec");
     let mut o = options(Model::Euler);
     o.sim.disturbance = 1e-4;
     o.plan.clearance = 0.05;
@@ -235,12 +230,7 @@ fn blending_and_the_corridor_are_faster_and_verify() {
 /// only the first goal.
 #[test]
 fn a_window_too_short_for_a_cycle_keeps_the_fastest_safe_run() {
-    let src = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/specs/surveillance-1d.spec"
-    ))
-    .unwrap();
-    let p = spec::parse("s", &src).unwrap();
+    let p = common::shipped_spec("surveillance-1d.spec");
     let run = synthesize(
         &p,
         &SynthOptions {
@@ -266,12 +256,7 @@ fn a_window_too_short_for_a_cycle_keeps_the_fastest_safe_run() {
 /// check states a lower bound on the distance that the samples confirm.
 #[test]
 fn a_requested_clearance_is_kept_and_reported() {
-    let src = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/specs/surveillance-2d.spec"
-    ))
-    .unwrap();
-    let p = spec::parse("s", &src).unwrap();
+    let p = common::shipped_spec("surveillance-2d.spec");
     let clearance = |c: f64| {
         let mut o = SynthOptions::default();
         o.plan.margin = o.plan.margin.max(c);

@@ -294,22 +294,21 @@ fn grown_stages(corridor: &Corridor, margin: f64, keep: f64, free: &FreeSpace) -
     for (i, c) in cells.iter().enumerate() {
         let mut limit = free.workspace.clone();
         let centre = c.cell.center();
+        // The regions a visit arrives in, each kept `margin` inside where it
+        // is wide enough, so that tracking and the cycle's closure do not
+        // leave it.
         let regions: Vec<usize> = (0..free.regions.len())
             .filter(|&r| c.visit && free.regions[r].contains(&centre))
             .collect();
-        if c.visit {
-            // Kept `margin` inside each region where it is wide enough, so
-            // that tracking and the cycle's closure do not leave it.
-            for r in free.regions.iter().filter(|r| r.contains(&centre)) {
-                let mut inside = r.clone();
-                for j in 0..r.dims() {
-                    if r.hi[j] - r.lo[j] > 4.0 * margin {
-                        inside.lo[j] += margin;
-                        inside.hi[j] -= margin;
-                    }
+        for r in regions.iter().map(|&r| &free.regions[r]) {
+            let mut inside = r.clone();
+            for j in 0..r.dims() {
+                if r.hi[j] - r.lo[j] > 4.0 * margin {
+                    inside.lo[j] += margin;
+                    inside.hi[j] -= margin;
                 }
-                limit = limit.intersection(&inside)?;
             }
+            limit = limit.intersection(&inside)?;
         }
         let seed = shrunk(&c.cell, margin);
         let (b, kept_off) = if i == 0 {
@@ -347,21 +346,16 @@ fn grown_stages(corridor: &Corridor, margin: f64, keep: f64, free: &FreeSpace) -
         // rest of the stage may run on through free space (to brake or turn
         // at speed). A face to visit keeps its stage on the face.
         let open = (0..b.dims()).all(|j| b.lo[j] < b.hi[j]);
-        let grown = if c.visit && open && i > 0 {
-            GrownBox {
-                inner: free.grow(b.clone(), &free.workspace, kept_off),
-                arrival: b,
-                pinned: true,
-                regions,
-            }
+        let inner = if c.visit && open && i > 0 {
+            free.grow(b.clone(), &free.workspace, kept_off)
         } else {
-            let pinned = i == 0 || c.visit || i == corridor.cycle_start || i + 1 == cells.len();
-            GrownBox {
-                arrival: b.clone(),
-                inner: b,
-                pinned,
-                regions,
-            }
+            b.clone()
+        };
+        let grown = GrownBox {
+            inner,
+            arrival: b,
+            pinned: i == 0 || c.visit || i == corridor.cycle_start || i + 1 == cells.len(),
+            regions,
         };
         if i == corridor.cycle_start {
             cycle_start = boxes.len();

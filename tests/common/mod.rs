@@ -6,6 +6,15 @@ use std::path::{Path, PathBuf};
 use chainsynth::automaton::Automaton;
 use chainsynth::ltl::{Lasso, Letter};
 
+/// A spec shipped in `specs/`, parsed.
+pub fn shipped_spec(name: &str) -> chainsynth::spec::Problem {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("specs")
+        .join(name);
+    let src = std::fs::read_to_string(&path).unwrap();
+    chainsynth::spec::parse(name, &src).unwrap()
+}
+
 /// The test data vendored into the repository (`tests/data`): a labelled
 /// subset of the benchmark instances, the box worlds and the LTL vectors.
 pub fn data() -> PathBuf {
