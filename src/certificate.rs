@@ -34,6 +34,13 @@ pub struct Witness {
     /// empty then.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub polyline: Option<Box<PolylineLasso>>,
+    /// Another lasso through the same regions, for synthesis to run when it
+    /// sees every goal sooner: the one with a visit of its own per goal,
+    /// when this one makes goals share visits. A shared visit is one stop
+    /// fewer but a smaller target, and which is faster depends on the
+    /// motion. Not part of the evidence.
+    #[serde(skip)]
+    pub alternative: Option<Box<Witness>>,
 }
 
 impl Witness {
@@ -46,6 +53,7 @@ impl Witness {
             visits: Vec::new(),
             plane: None,
             polyline: None,
+            alternative: None,
         }
     }
 

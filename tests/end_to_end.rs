@@ -252,6 +252,31 @@ fn a_window_too_short_for_a_cycle_keeps_the_fastest_safe_run() {
     assert!(check.all_visited_at[0] < 10.0, "{:?}", check.all_visited_at);
 }
 
+/// Two goals that overlap only in a thin sliver: the witness visits both
+/// there, its alternative visits each where it is wide. The triple
+/// integrator threads the sliver in 12.3 s and sweeps past the wide parts
+/// in 6.7 s, so synthesis runs the alternative, and reports its lasso.
+#[test]
+fn the_lasso_that_sees_every_goal_sooner_is_run() {
+    let p = common::shipped_spec("overlapping-goals.spec");
+    let run = synthesize(&p, &SynthOptions::default());
+    assert!(run.verified(), "{:?}", run.failure);
+    assert_eq!(run.motion, Some(MotionKind::Corridor));
+    let (Realizability::Realizable(shared), _) =
+        chainsynth::product::decide(&p, &Default::default())
+    else {
+        panic!("the spec is realizable");
+    };
+    let own = shared.alternative.as_deref().expect("goals share a visit");
+    assert!(own.visits.len() > shared.visits.len());
+    assert_eq!(
+        run.witness().map(|w| w.visits.len()),
+        Some(own.visits.len())
+    );
+    let seen = run.check.unwrap().all_visited_at[0];
+    assert!(seen < 10.0, "every goal seen at {seen} s");
+}
+
 /// A requested clearance keeps the run further from the obstacles, and the
 /// check states a lower bound on the distance that the samples confirm.
 #[test]

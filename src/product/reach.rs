@@ -113,11 +113,13 @@ pub(super) fn decide(
     if proof_may_be_stamped && stats.proven_at.is_none() {
         stats.proven_at = Some(std::time::Instant::now());
     }
-    let recur_stations = share_visits(&complex, &component, &recur_goals);
-    let reach_stations = share_visits(&complex, &component, &reach_goals);
+    let recur_stations = share_visits(&complex, &component, &recur_goals, Sharing::Greedy);
+    let reach_stations = share_visits(&complex, &component, &reach_goals, Sharing::Greedy);
+    let shared =
+        recur_stations.len() < recur_goals.len() || reach_stations.len() < reach_goals.len();
     // Every visit lies in the start's component, so every leg exists, unless
     // a limit cut the passages short.
-    let witness = lasso(
+    let mut witness = lasso(
         &complex,
         start,
         start_cell,
@@ -125,6 +127,17 @@ pub(super) fn decide(
         recur_stations,
         options.deadline,
     );
+    if let (Some(w), true) = (witness.as_mut(), shared) {
+        w.alternative = lasso(
+            &complex,
+            start,
+            start_cell,
+            share_visits(&complex, &component, &reach_goals, Sharing::None),
+            share_visits(&complex, &component, &recur_goals, Sharing::None),
+            options.deadline,
+        )
+        .map(Box::new);
+    }
     match (witness, complex.limit_reached()) {
         (_, Some(limit)) => Err(limit.into()),
         (Some(w), None) => Ok(Realizability::Realizable(w)),
@@ -204,6 +217,15 @@ fn inside_part(cell: &Cell, goal: &BoxRegion) -> Cell {
     }
 }
 
+/// Whether goals that overlap may share a visit.
+#[derive(Clone, Copy, PartialEq)]
+enum Sharing {
+    /// Greedily, as [`share_visits`] says.
+    Greedy,
+    /// Every goal has a visit of its own.
+    None,
+}
+
 /// Fewer visits: goals that overlap inside one free cell share a visit there.
 /// Greedily, the first goal left is grouped, in the component cell where the
 /// most of the goals left still have a common part with it; a goal reached
@@ -215,6 +237,7 @@ fn share_visits(
     complex: &CellComplex,
     component: &[bool],
     goals: &[(BoxRegion, Station)],
+    sharing: Sharing,
 ) -> Vec<Vec<Station>> {
     let mut left: Vec<usize> = (0..goals.len()).collect();
     let mut out = Vec::new();
@@ -232,7 +255,11 @@ fn share_visits(
             }
             let mut common = inside_part(cell, goal);
             let mut members = vec![first];
-            for &other in &left[1..] {
+            let others = match sharing {
+                Sharing::Greedy => &left[1..],
+                Sharing::None => &[],
+            };
+            for &other in others {
                 let g = &goals[other].0;
                 if !cell.meets(g) {
                     continue;
@@ -712,6 +739,57 @@ mod tests {
     /// A goal that spans many cells is visited in the one its neighbours
     /// reach soonest: here the start is 1 from the goal's near side, and
     /// obstacles cut the goal into cells across its 12 units of width.
+    /// Goals that overlap share a visit in the witness; its alternative
+    /// visits each goal on its own, inside it; goals apart give none.
+    #[test]
+    fn shared_visits_come_with_a_lasso_of_own_visits() {
+        let workspace = BoxRegion::new(vec![-10.0, -10.0], vec![10.0, 10.0]);
+        let goal = |lo: [f64; 2], hi: [f64; 2]| BoxRegion::new(lo.to_vec(), hi.to_vec());
+        let regions = vec![
+            ("a".to_string(), goal([-6.0, -1.0], [6.0, 1.0])),
+            ("b".to_string(), goal([2.0, -5.0], [2.5, 5.0])),
+            ("c".to_string(), goal([-9.0, 7.0], [-8.0, 8.0])),
+        ];
+        let start = [7.0, 8.0];
+        let world = BoxWorld {
+            workspace: &workspace,
+            regions: &regions,
+            obstacles: &[],
+            start: &start,
+        };
+        let witness = |recur: &[&str]| {
+            let task = ReachTask {
+                recur: recur.iter().map(|n| n.to_string()).collect(),
+                reach: vec![],
+            };
+            let mut stats = DecisionStats::default();
+            match decide(&world, &task, &DecideOptions::default(), false, &mut stats) {
+                Ok(Realizability::Realizable(w)) => w,
+                other => panic!("realizable: {other:?}"),
+            }
+        };
+        let inside = |w: &Witness, names: &[&str]| {
+            let cells: Vec<&Cell> = w.prefix.iter().chain(&w.cycle).collect();
+            // Each goal has a visit cell inside it.
+            names.iter().all(|name| {
+                let region = &regions.iter().find(|(n, _)| n == name).unwrap().1;
+                w.visits.iter().any(|&v| {
+                    let c = cells[v];
+                    (0..2).all(|j| region.lo[j] <= c.lo[j] && c.hi[j] <= region.hi[j])
+                })
+            })
+        };
+        let shared = witness(&["a", "b", "c"]);
+        let own = shared
+            .alternative
+            .as_deref()
+            .expect("a and b share a visit");
+        assert!(own.alternative.is_none());
+        assert!(own.visits.len() > shared.visits.len());
+        assert!(inside(&shared, &["a", "b", "c"]) && inside(own, &["a", "b", "c"]));
+        assert!(witness(&["a", "c"]).alternative.is_none());
+    }
+
     #[test]
     fn a_wide_goal_is_visited_on_the_side_nearest_the_start() {
         let workspace = BoxRegion::new(vec![-10.0, -10.0], vec![10.0, 10.0]);

@@ -345,6 +345,16 @@ fn synthesize_judged(
         (_, Some(lasso)) => crate::plan::polyline_plan(lasso, problem),
         _ => plan(witness, problem.start(), &obstacles, &options.plan),
     };
+    // The alternative lasso is only ever run through the corridor, and only
+    // when it plans.
+    let alternative = witness
+        .alternative
+        .as_deref()
+        .filter(|_| options.motion == MotionKind::Corridor)
+        .and_then(|w| {
+            let polyline = plan(w, problem.start(), &obstacles, &options.plan).ok()?;
+            Some((w.clone(), polyline))
+        });
     timings.plan_ms = ms(started);
     // The limits hold past the decision too: a proven answer stands, but no
     // run is claimed once a limit is reached.
@@ -374,7 +384,7 @@ fn synthesize_judged(
     let gain = lqr(&a, &b, q, rho);
     timings.control_ms = ms(started);
     run.timings = timings.clone();
-    let (polyline, gain) = match (polyline, gain) {
+    let (mut polyline, gain) = match (polyline, gain) {
         (Ok(p), Ok(g)) => (p, g),
         (Err(e), _) => {
             run.failure = Some(SynthFailure::Plan(e.to_string()));
@@ -470,47 +480,60 @@ fn synthesize_judged(
             Model::Euler => Stepping::Euler,
             Model::Zoh => Stepping::Zoh,
         };
-        let attempt = |moving: &Moving, run: &mut Run| {
-            let Some(motion) = motion(
-                &polyline,
-                &problem.init,
-                &problem.input,
-                problem.order,
-                dt,
-                &options.sim,
-                moving,
-            )?
-            else {
-                return Ok(None);
-            };
-            if !hold_steps(run) {
-                return Ok(None);
+        // The motions of `polylines` (the witness's, then its alternative's),
+        // searched in turn while the chain is held, each simulated and
+        // checked from the end of that one hold.
+        let attempt = |polylines: &[&Polyline], moving: &Moving, run: &mut Run| -> Vec<Attempt> {
+            let motions: Vec<_> = polylines
+                .iter()
+                .map(|polyline| {
+                    motion(
+                        polyline,
+                        &problem.init,
+                        &problem.input,
+                        problem.order,
+                        dt,
+                        &options.sim,
+                        moving,
+                    )
+                })
+                .collect();
+            let found = motions.iter().any(|m| matches!(m, Ok(Some(_))));
+            if found && !hold_steps(run) {
+                return polylines.iter().map(|_| Ok(None)).collect();
             }
             let mut sim = options.sim.clone();
             if let Some(total) = sim.duration {
                 let held = run.hold_steps as f64 * dt;
                 sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
             }
-            let mut trajectory = simulate(
-                &motion,
-                &problem.init,
-                &problem.input,
-                problem.order,
-                dt,
-                &gain,
-                &sim,
-            )?;
-            hold_at_start(&mut trajectory, &problem.init, run.hold_steps);
-            let verifying = Instant::now();
-            let check = verify_trajectory(
-                judge,
-                &trajectory.states,
-                &trajectory.inputs,
-                dt,
-                stepping,
-                &trajectory.cycle_starts,
-            );
-            Ok::<_, crate::sim::SimError>(Some((trajectory, check, ms(verifying))))
+            let run_motion =
+                |motion: Result<Option<crate::sim::Motion>, crate::sim::SimError>| -> Attempt {
+                    let Some(motion) = motion? else {
+                        return Ok(None);
+                    };
+                    let mut trajectory = simulate(
+                        &motion,
+                        &problem.init,
+                        &problem.input,
+                        problem.order,
+                        dt,
+                        &gain,
+                        &sim,
+                    )?;
+                    hold_at_start(&mut trajectory, &problem.init, run.hold_steps);
+                    let verifying = Instant::now();
+                    let check = verify_trajectory(
+                        judge,
+                        &trajectory.states,
+                        &trajectory.inputs,
+                        dt,
+                        stepping,
+                        &trajectory.cycle_starts,
+                    );
+                    Ok(Some((trajectory, check, ms(verifying))))
+                };
+            motions.into_iter().map(run_motion).collect()
         };
         // A motion that keeps moving and does not verify falls back to
         // blending, and that to stopping at every waypoint, which is always
@@ -533,20 +556,34 @@ fn synthesize_judged(
         };
         let tries = &all[first..];
         let mut attempted = Ok(None);
-        for moving in tries {
-            attempted = attempt(moving, &mut run);
+        for (k, moving) in tries.iter().enumerate() {
+            // Through the corridor, the witness's lasso and its alternative
+            // are both tried; the one that sees every goal sooner is run.
+            let other = alternative.as_ref().filter(|_| k == 0);
+            let candidates: Vec<&Polyline> = std::iter::once(&polyline)
+                .chain(other.map(|o| &o.1))
+                .collect();
+            let mut attempts = attempt(&candidates, moving, &mut run);
+            attempted = match (other, attempts.pop()) {
+                (Some((witness, other_polyline)), Some(theirs))
+                    if sees_every_goal_sooner(&theirs, &attempts[0]) =>
+                {
+                    run.verdict = Realizability::Realizable(witness.clone());
+                    run.reason = reason(&run.verdict, problem);
+                    polyline = other_polyline.clone();
+                    theirs
+                }
+                (Some(_), _) => attempts.remove(0),
+                (None, mine) => mine.expect("one attempt per candidate"),
+            };
             if matches!(attempted, Ok(Some(_))) {
                 run.motion = Some(moving.kind());
             }
             // A run whose window is too short to close a cycle is kept
             // once it has seen every goal safely: a slower kind would see
             // them later, and is no likelier to close a cycle.
-            match &attempted {
-                Ok(Some((_, check, _))) if check.verified() || check.every_goal_seen_safely() => {
-                    break
-                }
-                Err(_) => break,
-                _ => {}
+            if attempted.is_err() || kept(&attempted).is_some() {
+                break;
             }
         }
         if run.failure.is_some() {
@@ -594,6 +631,32 @@ fn synthesize_judged(
     run.gain = Some(gain);
     run.timings = timings;
     run
+}
+
+/// A motion attempt: the trajectory, its check and the milliseconds the
+/// check took; `None` when the kind of motion found none.
+type Attempt = Result<Option<(Trajectory, TrajectoryCheck, f64)>, crate::sim::SimError>;
+
+/// The check of an attempt that is kept: verified, or, in a window too short
+/// to close a cycle, safe with every goal seen.
+fn kept(attempt: &Attempt) -> Option<&TrajectoryCheck> {
+    match attempt {
+        Ok(Some((_, check, _))) if check.verified() || check.every_goal_seen_safely() => {
+            Some(check)
+        }
+        _ => None,
+    }
+}
+
+/// Whether attempt `a` is kept and sees every goal before `b` does (or `b`
+/// is not kept).
+fn sees_every_goal_sooner(a: &Attempt, b: &Attempt) -> bool {
+    let seen = |attempt| kept(attempt).and_then(|c| c.all_visited_at.first().copied());
+    match (kept(a), kept(b)) {
+        (Some(_), None) => true,
+        (Some(_), Some(_)) => seen(a).unwrap_or(f64::INFINITY) < seen(b).unwrap_or(f64::INFINITY),
+        _ => false,
+    }
 }
 
 /// The polyline through a plane lasso (see `plan::plane`).
