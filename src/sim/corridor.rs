@@ -448,8 +448,11 @@ pub(super) struct Chain<'a> {
     /// Stepping model.
     pub model: Model,
     /// When to stop improving and keep the best motion found so far (or
-    /// later, for a long motion: see [`BUDGET_SHARE`]).
+    /// later, for a long motion: see `budget_share`).
     pub deadline: std::time::Instant,
+    /// The share of the motion's own time (at its first feasible scale) the
+    /// search may spend improving it, when that is later than `deadline`.
+    pub budget_share: f64,
 }
 
 /// Highest order planned through the corridor. Up to it, blocks per stage
@@ -462,10 +465,6 @@ pub(super) const MAX_ORDER: usize = 12;
 
 /// Most samples the program plans; beyond, the caller stops at waypoints.
 const MAX_PLANNED_SAMPLES: usize = 20_000;
-
-/// The share of the motion's own time (at its first feasible scale) the
-/// search may spend improving it, when that is more than the caller's budget.
-const BUDGET_SHARE: f64 = 0.02;
 
 /// The most time, in seconds, the search spends however long the motion.
 const MAX_BUDGET: f64 = 1.0;
@@ -590,7 +589,8 @@ pub(super) fn corridor_reference(
     let solve = |counts: &[usize], level: usize| {
         solve_all(stages, cycle_start, counts, &blockings[level], chain)
     };
-    let worth = std::time::Duration::from_secs_f64((BUDGET_SHARE * planned).clamp(0.0, MAX_BUDGET));
+    let worth =
+        std::time::Duration::from_secs_f64((chain.budget_share * planned).clamp(0.0, MAX_BUDGET));
     let deadline = chain.deadline.max(began + worth);
     let mut found: Option<(Vec<usize>, usize)> = None;
     for weights in [whole, per_leg] {
@@ -1354,6 +1354,7 @@ mod tests {
             dt,
             model: Model::Euler,
             deadline: std::time::Instant::now() + std::time::Duration::from_secs(60),
+            budget_share: 0.02,
         }
     }
 

@@ -476,13 +476,34 @@ pub struct CorridorMoving<'a> {
     pub clearance: f64,
     /// Time the search may take to improve a motion it has found (the chain
     /// is held at rest meanwhile).
-    pub budget: std::time::Duration,
+    pub budget: SearchBudget,
     /// Whether crossing the second cell right after the first reads nothing
     /// the formula could tell from staying in the first.
     pub same_word: &'a dyn Fn(&Cell, &Cell) -> bool,
     /// The free space as boxes, for reach-or-recur witnesses: their runs may
     /// leave the witness's cells between visits.
     pub free: Option<&'a FreeSpace>,
+}
+
+/// Time a corridor search may spend improving a motion it has found: the
+/// larger of `floor` and `share` of the motion's own time (at its first
+/// feasible scale), at most a second.
+#[derive(Clone, Copy, Debug)]
+pub struct SearchBudget {
+    /// The least time, whatever the motion.
+    pub floor: std::time::Duration,
+    /// The share of the motion's own time.
+    pub share: f64,
+}
+
+impl SearchBudget {
+    /// This budget times `factor`.
+    pub fn scaled(self, factor: f64) -> SearchBudget {
+        SearchBudget {
+            floor: self.floor.mul_f64(factor),
+            share: self.share * factor,
+        }
+    }
 }
 
 /// The reference a run tracks: the prefix once, then the cycle forever.
@@ -554,7 +575,8 @@ pub fn motion(
             order,
             dt,
             model: options.model,
-            deadline: std::time::Instant::now() + how.budget,
+            deadline: std::time::Instant::now() + how.budget.floor,
+            budget_share: how.budget.share,
         };
         return Ok(
             corridor::corridor_reference(&stages, &chain).map(|(prefix, cycle)| Motion {

@@ -14,7 +14,8 @@ use crate::product::{
 };
 use crate::record::Stamp;
 use crate::sim::{
-    motion, simulate, CorridorMoving, FreeSpace, MotionKind, Moving, SimOptions, Trajectory,
+    motion, simulate, CorridorMoving, FreeSpace, MotionKind, Moving, SearchBudget, SimOptions,
+    Trajectory,
 };
 use crate::spec::Problem;
 use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
@@ -476,17 +477,22 @@ fn synthesize_judged(
             same_word: &same_word,
             free: free.as_ref(),
         };
+        let alternative_corridor = CorridorMoving {
+            budget: CORRIDOR_BUDGET.scaled(ALTERNATIVE_BUDGET_SHARE),
+            ..through_corridor
+        };
+        let alternative_moving = Moving::Corridor(&alternative_corridor);
         let stepping = match options.sim.model {
             Model::Euler => Stepping::Euler,
             Model::Zoh => Stepping::Zoh,
         };
-        // The motions of `polylines` (the witness's, then its alternative's),
-        // searched in turn while the chain is held, each simulated and
-        // checked from the end of that one hold.
-        let attempt = |polylines: &[&Polyline], moving: &Moving, run: &mut Run| -> Vec<Attempt> {
-            let motions: Vec<_> = polylines
+        // The motions of the candidates (the witness's polyline, then its
+        // alternative's), searched in turn while the chain is held, each
+        // simulated and checked from the end of that one hold.
+        let attempt = |candidates: &[(&Polyline, &Moving)], run: &mut Run| -> Vec<Attempt> {
+            let motions: Vec<_> = candidates
                 .iter()
-                .map(|polyline| {
+                .map(|&(polyline, moving)| {
                     motion(
                         polyline,
                         &problem.init,
@@ -500,7 +506,7 @@ fn synthesize_judged(
                 .collect();
             let found = motions.iter().any(|m| matches!(m, Ok(Some(_))));
             if found && !hold_steps(run) {
-                return polylines.iter().map(|_| Ok(None)).collect();
+                return candidates.iter().map(|_| Ok(None)).collect();
             }
             let mut sim = options.sim.clone();
             if let Some(total) = sim.duration {
@@ -560,10 +566,10 @@ fn synthesize_judged(
             // Through the corridor, the witness's lasso and its alternative
             // are both tried; the one that sees every goal sooner is run.
             let other = alternative.as_ref().filter(|_| k == 0);
-            let candidates: Vec<&Polyline> = std::iter::once(&polyline)
-                .chain(other.map(|o| &o.1))
+            let candidates: Vec<(&Polyline, &Moving)> = std::iter::once((&polyline, moving))
+                .chain(other.map(|o| (&o.1, &alternative_moving)))
                 .collect();
-            let mut attempts = attempt(&candidates, moving, &mut run);
+            let mut attempts = attempt(&candidates, &mut run);
             attempted = match (other, attempts.pop()) {
                 (Some((witness, other_polyline)), Some(theirs))
                     if sees_every_goal_sooner(&theirs, &attempts[0]) =>
@@ -678,8 +684,16 @@ pub const CORRIDOR_MARGIN: f64 = 1e-3;
 
 /// Time the corridor search may spend improving a motion it has found: it
 /// is spent holding the chain at rest, so beyond this it costs more than
-/// it saves.
-pub const CORRIDOR_BUDGET: std::time::Duration = std::time::Duration::from_millis(150);
+/// it saves (half of it made the dense runs slower, twice as much no faster).
+pub const CORRIDOR_BUDGET: SearchBudget = SearchBudget {
+    floor: std::time::Duration::from_millis(150),
+    share: 0.02,
+};
+
+/// The share of [`CORRIDOR_BUDGET`] the alternative lasso's search gets: it
+/// only has to show when the alternative is much faster, and all of it
+/// held the 300-trial campaign 33 s longer.
+const ALTERNATIVE_BUDGET_SHARE: f64 = 0.25;
 
 /// Whether crossing cell `b` right after cell `a` reads nothing the formula
 /// could tell from staying in `a`: always for reach-or-recur witnesses (their
