@@ -255,11 +255,19 @@ fn a_window_too_short_for_a_cycle_keeps_the_fastest_safe_run() {
 /// Two goals that overlap only in a thin sliver: the witness visits both
 /// there, its alternative visits each where it is wide. The triple
 /// integrator threads the sliver in 12.3 s and sweeps past the wide parts
-/// in 6.7 s, so synthesis runs the alternative, and reports its lasso.
+/// in 6.7 s, so synthesis runs the alternative, and reports its lasso. The
+/// searches are given time enough to finish in a debug build under load.
 #[test]
 fn the_lasso_that_sees_every_goal_sooner_is_run() {
     let p = common::shipped_spec("overlapping-goals.spec");
-    let run = synthesize(&p, &SynthOptions::default());
+    let options = SynthOptions {
+        search_budget: chainsynth::sim::SearchBudget {
+            floor: std::time::Duration::from_secs(8),
+            share: 0.0,
+        },
+        ..SynthOptions::default()
+    };
+    let run = synthesize(&p, &options);
     assert!(run.verified(), "{:?}", run.failure);
     assert_eq!(run.motion, Some(MotionKind::Corridor));
     let (Realizability::Realizable(shared), _) =

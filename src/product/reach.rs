@@ -127,6 +127,8 @@ pub(super) fn decide(
         recur_stations,
         options.deadline,
     );
+    // Where goals share visits, the alternative is the lasso that gives
+    // each its own.
     if let (Some(w), true) = (witness.as_mut(), shared) {
         w.alternative = lasso(
             &complex,
@@ -136,7 +138,10 @@ pub(super) fn decide(
             share_visits(&complex, &component, &recur_goals, Sharing::None),
             options.deadline,
         )
-        .map(Box::new);
+        .map(|mut own| {
+            own.alternative = None;
+            Box::new(own)
+        });
     }
     match (witness, complex.limit_reached()) {
         (_, Some(limit)) => Err(limit.into()),
@@ -671,11 +676,70 @@ fn lasso(
         // The legs routed last may be for other places.
         legs.clear();
     }
-    let mut leg_to = |from: usize, k: usize| route(complex, &mut legs, &recur, from, k);
+    let mut witness = join(complex, start, start_cell, &reach, &recur, &tour, legs)?;
+    // The order and the places above improve each other from the tour's
+    // places, and can settle in a worse order than one found from each
+    // visit's place nearest the prefix's end: that order, shortest by the
+    // straight largest-axis distances (the time of a first-order chain
+    // without obstacles) with its places chosen for it as long as that
+    // shortens it, is the alternative, when it differs.
+    if (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
+        let distance = crate::geometry::max_axis_distance;
+        let mut placed: Vec<Station> = recur_places
+            .iter()
+            .map(|places| best_place(places, &last_reach, None).1)
+            .collect();
+        let mut best: Option<(f64, Vec<usize>, Vec<Station>)> = None;
+        for _ in 0..TOUR_REFINEMENTS {
+            let first = |k: usize| distance(&last_reach, &placed[k].point);
+            let between = |a: usize, b: usize| distance(&placed[a].point, &placed[b].point);
+            let Some(order) = shortest_open_path(placed.len(), first, between) else {
+                break;
+            };
+            place_along(&order, &last_reach, &recur_places, &mut placed);
+            let length = distance(&last_reach, &placed[order[0]].point)
+                + order
+                    .windows(2)
+                    .map(|w| distance(&placed[w[0]].point, &placed[w[1]].point))
+                    .sum::<f64>();
+            if best.as_ref().is_some_and(|b| length >= b.0 - 1e-9) {
+                break;
+            }
+            best = Some((length, order, placed.clone()));
+        }
+        if let Some((_, order, placed)) = best.filter(|b| b.1 != tour) {
+            witness.alternative = join(
+                complex,
+                start,
+                start_cell,
+                &reach,
+                &placed,
+                &order,
+                HashMap::new(),
+            )
+            .map(Box::new);
+        }
+    }
+    Some(witness)
+}
+
+/// The lasso from `start` through the reach visits, then around the
+/// recurring visits in the order of `tour`, its legs routed (`legs` holds
+/// those routed already for these visits).
+fn join(
+    complex: &CellComplex,
+    start: &[f64],
+    start_cell: usize,
+    reach: &[Station],
+    recur: &[Station],
+    tour: &[usize],
+    mut legs: Legs,
+) -> Option<Witness> {
+    let mut leg_to = |from: usize, k: usize| route(complex, &mut legs, recur, from, k);
     let mut prefix = vec![point_cell(start)];
     let mut visits = Vec::new();
     let mut here = start_cell;
-    for s in &reach {
+    for s in reach {
         prefix.extend(leg(complex, here, s)?);
         visits.push(prefix.len() - 1);
         here = s.cell;
@@ -739,6 +803,68 @@ mod tests {
     /// A goal that spans many cells is visited in the one its neighbours
     /// reach soonest: here the start is 1 from the goal's near side, and
     /// obstacles cut the goal into cells across its 12 units of width.
+    /// mc-small 063: the tour's places make the witness visit `a` first;
+    /// from the places nearest the start, `b` first is shorter (2.6
+    /// against 3.9 in the largest-axis norm), and that is the alternative.
+    /// A triple integrator sees both goals by 4.8 s that way, by 6.2 s the
+    /// other.
+    #[test]
+    fn a_shorter_order_from_places_near_the_start_is_the_alternative() {
+        let b3 = |lo: [f64; 3], hi: [f64; 3]| BoxRegion::new(lo.to_vec(), hi.to_vec());
+        let workspace = b3([-10.0; 3], [10.0; 3]);
+        let regions = vec![
+            (
+                "a".to_string(),
+                b3([-5.70462, 1.22072, -5.17644], [5.98818, 3.25559, 4.39295]),
+            ),
+            (
+                "b".to_string(),
+                b3([8.16478, 1.94931, -7.64742], [8.55425, 7.83071, 2.74918]),
+            ),
+        ];
+        let obstacles = vec![
+            (
+                "o0".to_string(),
+                b3([-0.0448147, 4.16668, -2.19065], [2.06075, 6.15918, 2.29128]),
+            ),
+            (
+                "o1".to_string(),
+                b3([-5.42095, 3.3635, -5.90163], [2.57138, 4.63666, -4.21808]),
+            ),
+            (
+                "o2".to_string(),
+                b3([3.42501, 8.62493, 2.69742], [4.98848, 9.80579, 2.92281]),
+            ),
+        ];
+        let world = BoxWorld {
+            workspace: &workspace,
+            regions: &regions,
+            obstacles: &obstacles,
+            start: &[7.70893, 4.29788, 1.13726],
+        };
+        let task = ReachTask {
+            recur: vec!["a".into(), "b".into()],
+            reach: vec![],
+        };
+        let mut stats = DecisionStats::default();
+        let answer = decide(&world, &task, &DecideOptions::default(), false, &mut stats);
+        let Ok(Realizability::Realizable(w)) = answer else {
+            panic!("realizable: {answer:?}");
+        };
+        let first_visit = |w: &Witness| {
+            let cells: Vec<&Cell> = w.prefix.iter().chain(&w.cycle).collect();
+            let c = cells[w.visits[0]];
+            regions
+                .iter()
+                .find(|(_, r)| (0..3).all(|j| r.lo[j] <= c.lo[j] && c.hi[j] <= r.hi[j]))
+                .map(|(n, _)| n.clone())
+        };
+        assert_eq!(first_visit(&w).as_deref(), Some("a"));
+        let alternative = w.alternative.as_deref().expect("the orders differ");
+        assert_eq!(first_visit(alternative).as_deref(), Some("b"));
+        assert!(alternative.alternative.is_none());
+    }
+
     /// Goals that overlap share a visit in the witness; its alternative
     /// visits each goal on its own, inside it; goals apart give none.
     #[test]

@@ -43,6 +43,15 @@ pub struct SynthOptions {
     /// Distance blends keep from every obstacle (`--clearance`; waypoints
     /// and shortcuts keep `plan.margin` and `plan.clearance`).
     pub clearance: f64,
+    /// Time the corridor search may spend improving the witness's motion
+    /// (the alternative lasso's gets a quarter of it).
+    #[serde(skip, default = "corridor_budget")]
+    pub search_budget: SearchBudget,
+}
+
+/// The default search budget, for serde.
+fn corridor_budget() -> SearchBudget {
+    CORRIDOR_BUDGET
 }
 
 impl Default for SynthOptions {
@@ -55,6 +64,7 @@ impl Default for SynthOptions {
             lqr_weights: (0.0, 0.0),
             motion: MotionKind::Corridor,
             clearance: 0.0,
+            search_budget: CORRIDOR_BUDGET,
         }
     }
 }
@@ -473,12 +483,12 @@ fn synthesize_judged(
         let through_corridor = CorridorMoving {
             margin: CORRIDOR_MARGIN,
             clearance: options.clearance,
-            budget: CORRIDOR_BUDGET,
+            budget: options.search_budget,
             same_word: &same_word,
             free: free.as_ref(),
         };
         let alternative_corridor = CorridorMoving {
-            budget: CORRIDOR_BUDGET.scaled(ALTERNATIVE_BUDGET_SHARE),
+            budget: options.search_budget.scaled(ALTERNATIVE_BUDGET_SHARE),
             ..through_corridor
         };
         let alternative_moving = Moving::Corridor(&alternative_corridor);
@@ -690,7 +700,7 @@ pub const CORRIDOR_BUDGET: SearchBudget = SearchBudget {
     share: 0.02,
 };
 
-/// The share of [`CORRIDOR_BUDGET`] the alternative lasso's search gets: it
+/// The share of the search budget the alternative lasso's search gets: it
 /// only has to show when the alternative is much faster, and all of it
 /// held the 300-trial campaign 33 s longer.
 const ALTERNATIVE_BUDGET_SHARE: f64 = 0.25;
