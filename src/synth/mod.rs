@@ -480,15 +480,19 @@ fn synthesize_judged(
         };
         let same_word = same_word(problem, kind);
         let free = free_space(problem, kind);
+        let budget = match problem.order {
+            1 => options.search_budget.scaled(FIRST_ORDER_BUDGET_SHARE),
+            _ => options.search_budget,
+        };
         let through_corridor = CorridorMoving {
             margin: CORRIDOR_MARGIN,
             clearance: options.clearance,
-            budget: options.search_budget,
+            budget,
             same_word: &same_word,
             free: free.as_ref(),
         };
         let alternative_corridor = CorridorMoving {
-            budget: options.search_budget.scaled(ALTERNATIVE_BUDGET_SHARE),
+            budget: budget.scaled(ALTERNATIVE_BUDGET_SHARE),
             ..through_corridor
         };
         let alternative_moving = Moving::Corridor(&alternative_corridor);
@@ -699,6 +703,11 @@ pub const CORRIDOR_BUDGET: SearchBudget = SearchBudget {
     floor: std::time::Duration::from_millis(150),
     share: 0.02,
 };
+
+/// The share of the search budget a first-order chain's search gets: it
+/// stops at once, so its first motion is close to its best, and the hold
+/// costs more than the search saves.
+const FIRST_ORDER_BUDGET_SHARE: f64 = 0.25;
 
 /// The share of the search budget the alternative lasso's search gets: it
 /// only has to show when the alternative is much faster, and all of it
