@@ -36,9 +36,9 @@ pub struct Witness {
     pub polyline: Option<Box<PolylineLasso>>,
     /// Another lasso through the same regions, for synthesis to run when it
     /// sees every goal sooner: the one with a visit of its own per goal,
-    /// when this one makes goals share visits. A shared visit is one stop
-    /// fewer but a smaller target, and which is faster depends on the
-    /// motion. Not part of the evidence.
+    /// when this one makes goals share visits (one stop fewer, but a
+    /// smaller target); otherwise one in another order. Which is faster
+    /// depends on the motion. Not part of the evidence.
     #[serde(skip)]
     pub alternative: Option<Box<Witness>>,
 }

@@ -223,7 +223,7 @@ fn inside_part(cell: &Cell, goal: &BoxRegion) -> Cell {
 }
 
 /// Whether goals that overlap may share a visit.
-#[derive(Clone, Copy, PartialEq)]
+#[derive(Clone, Copy)]
 enum Sharing {
     /// Greedily, as [`share_visits`] says.
     Greedy,
@@ -800,9 +800,17 @@ mod tests {
         }
     }
 
-    /// A goal that spans many cells is visited in the one its neighbours
-    /// reach soonest: here the start is 1 from the goal's near side, and
-    /// obstacles cut the goal into cells across its 12 units of width.
+    /// The regions of `regions` that hold the visit cell `k` of `w`.
+    fn visited<'a>(w: &Witness, k: usize, regions: &'a [(String, BoxRegion)]) -> Vec<&'a str> {
+        let cells: Vec<&Cell> = w.prefix.iter().chain(&w.cycle).collect();
+        let c = cells[w.visits[k]];
+        regions
+            .iter()
+            .filter(|(_, r)| (0..r.lo.len()).all(|j| r.lo[j] <= c.lo[j] && c.hi[j] <= r.hi[j]))
+            .map(|(n, _)| n.as_str())
+            .collect()
+    }
+
     /// mc-small 063: the tour's places make the witness visit `a` first;
     /// from the places nearest the start, `b` first is shorter (2.6
     /// against 3.9 in the largest-axis norm), and that is the alternative.
@@ -851,17 +859,9 @@ mod tests {
         let Ok(Realizability::Realizable(w)) = answer else {
             panic!("realizable: {answer:?}");
         };
-        let first_visit = |w: &Witness| {
-            let cells: Vec<&Cell> = w.prefix.iter().chain(&w.cycle).collect();
-            let c = cells[w.visits[0]];
-            regions
-                .iter()
-                .find(|(_, r)| (0..3).all(|j| r.lo[j] <= c.lo[j] && c.hi[j] <= r.hi[j]))
-                .map(|(n, _)| n.clone())
-        };
-        assert_eq!(first_visit(&w).as_deref(), Some("a"));
+        assert_eq!(visited(&w, 0, &regions), ["a"]);
         let alternative = w.alternative.as_deref().expect("the orders differ");
-        assert_eq!(first_visit(alternative).as_deref(), Some("b"));
+        assert_eq!(visited(alternative, 0, &regions), ["b"]);
         assert!(alternative.alternative.is_none());
     }
 
@@ -894,16 +894,11 @@ mod tests {
                 other => panic!("realizable: {other:?}"),
             }
         };
+        // Each goal has a visit cell inside it.
         let inside = |w: &Witness, names: &[&str]| {
-            let cells: Vec<&Cell> = w.prefix.iter().chain(&w.cycle).collect();
-            // Each goal has a visit cell inside it.
-            names.iter().all(|name| {
-                let region = &regions.iter().find(|(n, _)| n == name).unwrap().1;
-                w.visits.iter().any(|&v| {
-                    let c = cells[v];
-                    (0..2).all(|j| region.lo[j] <= c.lo[j] && c.hi[j] <= region.hi[j])
-                })
-            })
+            names
+                .iter()
+                .all(|name| (0..w.visits.len()).any(|k| visited(w, k, &regions).contains(name)))
         };
         let shared = witness(&["a", "b", "c"]);
         let own = shared
@@ -916,6 +911,9 @@ mod tests {
         assert!(witness(&["a", "c"]).alternative.is_none());
     }
 
+    /// A goal that spans many cells is visited in the one its neighbours
+    /// reach soonest: here the start is 1 from the goal's near side, and
+    /// obstacles cut the goal into cells across its 12 units of width.
     #[test]
     fn a_wide_goal_is_visited_on_the_side_nearest_the_start() {
         let workspace = BoxRegion::new(vec![-10.0, -10.0], vec![10.0, 10.0]);
