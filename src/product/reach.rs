@@ -118,17 +118,23 @@ pub(super) fn decide(
     let shared =
         recur_stations.len() < recur_goals.len() || reach_stations.len() < reach_goals.len();
     // Every visit lies in the start's component, so every leg exists, unless
-    // a limit cut the passages short.
+    // a limit cut the passages short. Where goals share visits, the
+    // alternative is the lasso that gives each its own; otherwise another
+    // order of the same visits.
+    let offer = if shared {
+        Offer::Nothing
+    } else {
+        Offer::Reordered
+    };
     let mut witness = lasso(
         &complex,
         start,
         start_cell,
         reach_stations,
         recur_stations,
+        offer,
         options.deadline,
     );
-    // Where goals share visits, the alternative is the lasso that gives
-    // each its own.
     if let (Some(w), true) = (witness.as_mut(), shared) {
         w.alternative = lasso(
             &complex,
@@ -136,12 +142,10 @@ pub(super) fn decide(
             start_cell,
             share_visits(&complex, &component, &reach_goals, Sharing::None),
             share_visits(&complex, &component, &recur_goals, Sharing::None),
+            Offer::Nothing,
             options.deadline,
         )
-        .map(|mut own| {
-            own.alternative = None;
-            Box::new(own)
-        });
+        .map(Box::new);
     }
     match (witness, complex.limit_reached()) {
         (_, Some(limit)) => Err(limit.into()),
@@ -220,6 +224,16 @@ fn inside_part(cell: &Cell, goal: &BoxRegion) -> Cell {
             .map(|j| cell.hi[j].min(goal.hi[j]))
             .collect(),
     }
+}
+
+/// Which alternative a lasso carries.
+#[derive(Clone, Copy)]
+enum Offer {
+    /// None (it is itself one, or its caller makes one).
+    Nothing,
+    /// The order shortest by straight largest-axis distances, when it
+    /// differs (see [`lasso`]).
+    Reordered,
 }
 
 /// Whether goals that overlap may share a visit.
@@ -592,6 +606,7 @@ fn lasso(
     start_cell: usize,
     reach_places: Vec<Vec<Station>>,
     recur_places: Vec<Vec<Station>>,
+    offer: Offer,
     deadline: Option<std::time::Instant>,
 ) -> Option<Witness> {
     // Reach visits by nearest neighbour, each at its place nearest the last.
@@ -683,7 +698,7 @@ fn lasso(
     // straight largest-axis distances (the time of a first-order chain
     // without obstacles) with its places chosen for it as long as that
     // shortens it, is the alternative, when it differs.
-    if (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
+    if matches!(offer, Offer::Reordered) && (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
         let distance = crate::geometry::max_axis_distance;
         let mut placed: Vec<Station> = recur_places
             .iter()
