@@ -44,14 +44,9 @@ pub struct SynthOptions {
     /// and shortcuts keep `plan.margin` and `plan.clearance`).
     pub clearance: f64,
     /// Time the corridor search may spend improving the witness's motion
-    /// (the alternative lasso's gets a quarter of it).
-    #[serde(skip, default = "corridor_budget")]
+    /// (a first-order chain's, and the alternative lasso's, get a quarter).
+    #[serde(skip)]
     pub search_budget: SearchBudget,
-}
-
-/// The default search budget, for serde.
-fn corridor_budget() -> SearchBudget {
-    CORRIDOR_BUDGET
 }
 
 impl Default for SynthOptions {
@@ -584,18 +579,14 @@ fn synthesize_judged(
                 .chain(other.map(|o| (&o.1, &alternative_moving)))
                 .collect();
             let mut attempts = attempt(&candidates, &mut run);
-            attempted = match (other, attempts.pop()) {
-                (Some((witness, other_polyline)), Some(theirs))
-                    if sees_every_goal_sooner(&theirs, &attempts[0]) =>
-                {
-                    run.verdict = Realizability::Realizable(witness.clone());
-                    run.reason = reason(&run.verdict, problem);
-                    polyline = other_polyline.clone();
-                    theirs
-                }
-                (Some(_), _) => attempts.remove(0),
-                (None, mine) => mine.expect("one attempt per candidate"),
-            };
+            let theirs =
+                other.filter(|_| runs_instead(&attempts[1], &attempts[0], options.clearance));
+            if let Some((witness, other_polyline)) = theirs {
+                run.verdict = Realizability::Realizable(witness.clone());
+                run.reason = reason(&run.verdict, problem);
+                polyline = other_polyline.clone();
+            }
+            attempted = attempts.swap_remove(usize::from(theirs.is_some()));
             if matches!(attempted, Ok(Some(_))) {
                 run.motion = Some(moving.kind());
             }
@@ -668,15 +659,19 @@ fn kept(attempt: &Attempt) -> Option<&TrajectoryCheck> {
     }
 }
 
-/// Whether attempt `a` is kept and sees every goal before `b` does (or `b`
-/// is not kept).
-fn sees_every_goal_sooner(a: &Attempt, b: &Attempt) -> bool {
+/// Whether the alternative lasso's attempt `theirs` is run instead of the
+/// witness's own `mine`: it is kept, sees every goal before `mine` does (or
+/// `mine` is not kept), and keeps the clearance asked for. Without it a
+/// witness whose corridor has no room for the clearance falls back to
+/// blending, which keeps it, as it did before alternatives.
+fn runs_instead(theirs: &Attempt, mine: &Attempt, clearance: f64) -> bool {
+    // A kept run has seen every goal (verified, or safe with every goal seen).
     let seen = |attempt| kept(attempt).and_then(|c| c.all_visited_at.first().copied());
-    match (kept(a), kept(b)) {
-        (Some(_), None) => true,
-        (Some(_), Some(_)) => seen(a).unwrap_or(f64::INFINITY) < seen(b).unwrap_or(f64::INFINITY),
-        _ => false,
-    }
+    let roomy = kept(theirs).is_some_and(|c| {
+        c.clearance
+            .is_none_or(|kept| kept >= clearance - CORRIDOR_MARGIN)
+    });
+    roomy && seen(theirs).is_some_and(|t| seen(mine).is_none_or(|u| t < u))
 }
 
 /// The polyline through a plane lasso (see `plan::plane`).
@@ -767,5 +762,51 @@ fn hold_at_start(trajectory: &mut Trajectory, init: &[f64], steps: usize) {
     trajectory.inputs.splice(0..0, zeros);
     for c in &mut trajectory.cycle_starts {
         *c += steps;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A verified attempt that sees every goal at `seen` s, keeping
+    /// `clearance` from the obstacles.
+    fn verified(seen: f64, clearance: Option<f64>) -> Attempt {
+        let trajectory = Trajectory {
+            dt: 0.1,
+            states: vec![],
+            inputs: vec![],
+            cycle_starts: vec![],
+        };
+        let check = TrajectoryCheck {
+            violations: vec![],
+            formula_holds: Some(true),
+            periodic: true,
+            all_visited_at: vec![seen],
+            cycle_time: None,
+            clearance,
+            deadlines: vec![],
+            first_visits: vec![],
+        };
+        Ok(Some((trajectory, check, 0.0)))
+    }
+
+    /// The alternative runs when it sees every goal sooner, or when the
+    /// witness's own corridor found nothing, but never with less clearance
+    /// than was asked for: surveillance-2d with a clearance of 1 has no
+    /// corridor run of its own, and its alternative's kept 0.02 to 0.19,
+    /// where blending keeps 1.
+    #[test]
+    fn the_alternative_runs_only_sooner_and_as_clear_as_asked() {
+        let runs = |theirs: Attempt, mine: Attempt, asked: f64| runs_instead(&theirs, &mine, asked);
+        let clear = Some(0.5);
+        assert!(runs(verified(5.0, clear), verified(6.0, clear), 0.0));
+        assert!(!runs(verified(6.0, clear), verified(5.0, clear), 0.0));
+        assert!(!runs(verified(5.0, clear), verified(5.0, clear), 0.0));
+        assert!(runs(verified(5.0, clear), Ok(None), 0.0));
+        assert!(!runs(Ok(None), verified(5.0, clear), 0.0));
+        assert!(!runs(verified(5.0, Some(0.16)), Ok(None), 1.0));
+        assert!(runs(verified(5.0, Some(1.0)), Ok(None), 1.0));
+        assert!(runs(verified(5.0, None), verified(6.0, Some(2.0)), 1.0));
     }
 }
