@@ -3,7 +3,8 @@
 use std::collections::{HashMap, VecDeque};
 
 use super::route::{
-    leg, leg_length, nearest_neighbour, shortest_open_path, two_opt, Station, EXACT_PATH_POINTS,
+    leg, leg_length, nearest_neighbour, shortest_open_path, touching_open_path, two_opt, Station,
+    EXACT_PATH_POINTS,
 };
 use super::{DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness};
 use crate::abstraction::{
@@ -512,19 +513,32 @@ fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> (f64
         .expect("every visit has a place")
 }
 
-/// Routed legs by (cell from, recurring visit to).
-type Legs = HashMap<(usize, usize), Option<Vec<Cell>>>;
+/// Routed legs by where they start (a cell and a point of it) and end (a
+/// visit's cell and visit box), as bits.
+type Legs = HashMap<Vec<u64>, Option<Vec<Cell>>>;
 
-/// The leg from cell `from` to recurring visit `k`, routed once.
+/// The leg from `from` (a cell and a point of it) to recurring visit `k`,
+/// routed once.
 fn route(
     complex: &CellComplex,
     legs: &mut Legs,
     recur: &[Station],
-    from: usize,
+    from: (usize, &[f64]),
     k: usize,
 ) -> Option<Vec<Cell>> {
-    legs.entry((from, k))
-        .or_insert_with(|| leg(complex, from, &recur[k]))
+    let to = &recur[k];
+    let key = [from.0 as u64, to.cell as u64]
+        .into_iter()
+        .chain(
+            from.1
+                .iter()
+                .chain(&to.visit.lo)
+                .chain(&to.visit.hi)
+                .map(|x| x.to_bits()),
+        )
+        .collect();
+    legs.entry(key)
+        .or_insert_with(|| leg(complex, from.0, from.1, to))
         .clone()
 }
 
@@ -540,7 +554,7 @@ fn exact_open_path(
 ) -> (Vec<usize>, f64) {
     let n = recur.len();
     let mut length = |from: usize, from_point: &[f64], k: usize| {
-        route(complex, legs, recur, from, k)
+        route(complex, legs, recur, (from, from_point), k)
             .map_or(f64::INFINITY, |steps| leg_length(from_point, &steps))
     };
     let first: Vec<f64> = (0..n).map(|k| length(origin.0, origin.1, k)).collect();
@@ -556,6 +570,32 @@ fn exact_open_path(
         .unwrap_or_else(|| tour.to_vec());
     let length = open(&path);
     (path, length)
+}
+
+/// The open path from `origin` through the recurring visits, improved from
+/// `tour` and its places `recur`: ordered exactly by the lengths of its
+/// legs (around obstacles, not straight) where that is shorter, then the
+/// places chosen again for the new order, as long as the path gets
+/// shorter. Returns its length, order and places.
+fn routed_open_path(
+    complex: &CellComplex,
+    legs: &mut Legs,
+    origin: (usize, &[f64]),
+    places: &[Vec<Station>],
+    mut tour: Vec<usize>,
+    mut recur: Vec<Station>,
+) -> (f64, Vec<usize>, Vec<Station>) {
+    let mut best: Option<(f64, Vec<usize>, Vec<Station>)> = None;
+    for _ in 0..TOUR_REFINEMENTS {
+        let (order, length) = exact_open_path(complex, legs, origin, &recur, &tour);
+        if best.as_ref().is_some_and(|b| length >= b.0 - 1e-9) {
+            break;
+        }
+        best = Some((length, order.clone(), recur.clone()));
+        tour = order;
+        place_along(&tour, origin.1, places, &mut recur);
+    }
+    best.expect("one round at least")
 }
 
 /// Each recurring visit of `tour` moved in turn to the place that suits its
@@ -668,28 +708,19 @@ fn lasso(
     let from_cell = reach.last().map_or(start_cell, |s| s.cell);
     let mut legs: Legs = HashMap::new();
     // Every goal is first seen along the open path: order it exactly by
-    // the lengths of the legs themselves (around obstacles, not straight),
-    // where that is shorter than the tour's; then choose the places again
-    // for the new order, as long as the path gets shorter.
+    // the lengths of the legs themselves (see `routed_open_path`), from the
+    // tour and from the open path that chooses its places and order at
+    // once, touching each visit where it is nearest; the shorter is kept.
     if (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
-        let mut best: Option<(f64, Vec<usize>, Vec<Station>)> = None;
-        for _ in 0..TOUR_REFINEMENTS {
-            let (order, length) =
-                exact_open_path(complex, &mut legs, (from_cell, &last_reach), &recur, &tour);
-            if best.as_ref().is_some_and(|b| length >= b.0 - 1e-9) {
-                break;
+        let origin = (from_cell, last_reach.as_slice());
+        let mut best = routed_open_path(complex, &mut legs, origin, &recur_places, tour, recur);
+        if let Some((order, placed)) = touching_open_path(&last_reach, &recur_places) {
+            let other = routed_open_path(complex, &mut legs, origin, &recur_places, order, placed);
+            if other.0 < best.0 - 1e-9 {
+                best = other;
             }
-            best = Some((length, order.clone(), recur.clone()));
-            tour = order;
-            place_along(&tour, &last_reach, &recur_places, &mut recur);
-            legs.clear();
         }
-        if let Some((_, order, stations)) = best {
-            tour = order;
-            recur = stations;
-        }
-        // The legs routed last may be for other places.
-        legs.clear();
+        (_, tour, recur) = best;
     }
     let mut witness = join(complex, start, start_cell, &reach, &recur, &tour, legs)?;
     // The order and the places above improve each other from the tour's
@@ -750,19 +781,19 @@ fn join(
     tour: &[usize],
     mut legs: Legs,
 ) -> Option<Witness> {
-    let mut leg_to = |from: usize, k: usize| route(complex, &mut legs, recur, from, k);
+    let mut leg_to = |from: (usize, &[f64]), k: usize| route(complex, &mut legs, recur, from, k);
     let mut prefix = vec![point_cell(start)];
     let mut visits = Vec::new();
-    let mut here = start_cell;
+    let mut here = (start_cell, start);
     for s in reach {
-        prefix.extend(leg(complex, here, s)?);
+        prefix.extend(leg(complex, here.0, here.1, s)?);
         visits.push(prefix.len() - 1);
-        here = s.cell;
+        here = (s.cell, &s.point);
     }
     if let Some(&k) = tour.first() {
         prefix.extend(leg_to(here, k)?);
         visits.push(prefix.len() - 1);
-        here = recur[k].cell;
+        here = (recur[k].cell, &recur[k].point);
     }
     let mut cycle = Vec::new();
     if tour.len() <= 1 {
@@ -774,7 +805,7 @@ fn join(
             let to = tour[(k + 1) % tour.len()];
             cycle.extend(leg_to(here, to)?);
             visits.push(prefix.len() + cycle.len() - 1);
-            here = recur[to].cell;
+            here = (recur[to].cell, &recur[to].point);
         }
     }
     Some(Witness::of_visits(prefix, cycle, visits))
@@ -826,13 +857,13 @@ mod tests {
             .collect()
     }
 
-    /// mc-small 063: the tour's places make the witness visit `a` first;
-    /// from the places nearest the start, `b` first is shorter (2.6
-    /// against 3.9 in the largest-axis norm), and that is the alternative.
-    /// A triple integrator sees both goals by 4.8 s that way, by 6.2 s the
-    /// other.
+    /// mc-small 063: the tour's places make its order visit `a` first; the
+    /// open path that chooses places and order at once (touching each goal
+    /// where it is nearest) visits `b` first, shorter (2.6 against 3.9 in
+    /// the largest-axis norm), and the witness takes it. A triple
+    /// integrator sees both goals by 4.8 s that way, by 6.2 s the other.
     #[test]
-    fn a_shorter_order_from_places_near_the_start_is_the_alternative() {
+    fn the_witness_takes_the_order_shorter_from_places_near_the_start() {
         let b3 = |lo: [f64; 3], hi: [f64; 3]| BoxRegion::new(lo.to_vec(), hi.to_vec());
         let workspace = b3([-10.0; 3], [10.0; 3]);
         let regions = vec![
@@ -874,10 +905,62 @@ mod tests {
         let Ok(Realizability::Realizable(w)) = answer else {
             panic!("realizable: {answer:?}");
         };
-        assert_eq!(visited(&w, 0, &regions), ["a"]);
-        let alternative = w.alternative.as_deref().expect("the orders differ");
-        assert_eq!(visited(alternative, 0, &regions), ["b"]);
-        assert!(alternative.alternative.is_none());
+        assert_eq!(visited(&w, 0, &regions), ["b"]);
+        // An alternative is offered only in another order.
+        if let Some(alternative) = w.alternative.as_deref() {
+            assert_eq!(visited(alternative, 0, &regions), ["a"]);
+        }
+    }
+
+    /// dense 050: below a long thin strip, the way to a goal above it round
+    /// the strip's near end is about 9 long, round its far end 14. Measured
+    /// through the cells' centres, the leg took the far end (a first-order
+    /// run needed 14.2 s); measured along the way through its passages, it
+    /// takes the near one.
+    #[test]
+    fn a_leg_goes_round_the_near_end_of_a_long_strip() {
+        let workspace = BoxRegion::new(vec![-10.0, -10.0], vec![10.0, 10.0]);
+        let b2 = |lo: [f64; 2], hi: [f64; 2]| BoxRegion::new(lo.to_vec(), hi.to_vec());
+        let obstacles: Vec<(String, BoxRegion)> = [
+            ([-9.69753, -9.50359], [0.95955, -9.23814]),
+            ([0.409201, -8.16719], [8.43738, 2.9554]),
+            ([0.424877, -8.86188], [0.806245, -7.39196]),
+            ([-2.31948, -2.42837], [9.27451, 7.31385]),
+            ([0.149338, 1.2272], [3.22163, 3.29719]),
+            ([-6.19994, -2.4472], [-1.96424, 5.37911]),
+            ([-4.4688, -8.46118], [7.22946, -2.13436]),
+            ([0.228583, -8.81187], [1.69227, 0.154804]),
+            ([0.916669, -8.31546], [1.99474, 0.432115]),
+            ([-8.67413, 1.75075], [4.63994, 2.26492]),
+            ([-4.55381, -5.2793], [4.87296, 2.88886]),
+            ([-7.44652, 2.29233], [0.202715, 5.77511]),
+        ]
+        .into_iter()
+        .enumerate()
+        .map(|(k, (lo, hi))| (format!("o{k}"), b2(lo, hi)))
+        .collect();
+        let regions = vec![(
+            "g".to_string(),
+            b2([-5.69064, -6.17337], [-5.30262, -1.38401]),
+        )];
+        let start = [0.152089, -9.68715];
+        let world = BoxWorld {
+            workspace: &workspace,
+            regions: &regions,
+            obstacles: &obstacles,
+            start: &start,
+        };
+        let task = ReachTask {
+            recur: vec!["g".into()],
+            reach: vec![],
+        };
+        let mut stats = DecisionStats::default();
+        let answer = decide(&world, &task, &DecideOptions::default(), false, &mut stats);
+        let Ok(Realizability::Realizable(w)) = answer else {
+            panic!("realizable: {answer:?}");
+        };
+        let length = leg_length(&start, &w.prefix[1..]);
+        assert!(length < 10.0, "the leg is {length} long");
     }
 
     /// Goals that overlap share a visit in the witness; its alternative

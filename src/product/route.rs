@@ -1,7 +1,8 @@
 //! Routes over the free cells of a reach-mode decomposition: A* between
-//! visits with a Euclidean heuristic, a visiting order by nearest
-//! neighbour and 2-opt, and for up to 12 visits the exact shortest open
-//! path (Held-Karp) by the lengths of the legs.
+//! visits over the passages, a visiting order by nearest neighbour and
+//! 2-opt, and for up to 12 visits the exact shortest open path (Held-Karp)
+//! by the lengths of the legs, and an open path that chooses the visits'
+//! places with their order.
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
@@ -21,7 +22,7 @@ pub(super) struct Station {
 #[derive(PartialEq)]
 struct Entry {
     estimate: f64,
-    cell: usize,
+    label: usize,
 }
 
 impl Eq for Entry {}
@@ -31,7 +32,7 @@ impl Ord for Entry {
         other
             .estimate
             .total_cmp(&self.estimate)
-            .then_with(|| other.cell.cmp(&self.cell))
+            .then_with(|| other.label.cmp(&self.label))
     }
 }
 
@@ -41,51 +42,106 @@ impl PartialOrd for Entry {
     }
 }
 
-/// The cells and portal pieces from `from` to `to.cell`, ending with the
-/// visit cell; `None` if `to` is not reachable.
+/// The point of `cell`'s closure nearest `p` on every axis.
+fn clamped(p: &[f64], cell: &Cell) -> Vec<f64> {
+    (0..p.len())
+        .map(|j| p[j].clamp(cell.lo[j], cell.hi[j]))
+        .collect()
+}
+
+/// The largest-axis distance from `p` to `cell`'s closure.
+fn gap(p: &[f64], cell: &Cell) -> f64 {
+    (0..p.len())
+        .map(|j| (cell.lo[j] - p[j]).max(p[j] - cell.hi[j]))
+        .fold(0.0, f64::max)
+}
+
+/// How long a straight way is for routing: the largest-axis distance (a
+/// first-order chain's time, with one input bound per axis), ties between
+/// ways of one such length broken towards the straighter.
+fn way(a: &[f64], b: &[f64]) -> f64 {
+    max_axis_distance(a, b) + WAY_TIE_BREAK * euclidean(a, b)
+}
+
+/// The weight of the Euclidean length in [`way`].
+const WAY_TIE_BREAK: f64 = 0.25;
+
+/// A way into a cell: where it entered, at what length, and from which
+/// label through which passage piece.
+struct Label {
+    cell: usize,
+    point: Vec<f64>,
+    cost: f64,
+    /// The passage crossed into the cell, by (cell left, passage ordinal).
+    key: Option<(usize, usize)>,
+    parent: Option<(usize, Cell)>,
+}
+
+/// The cells and portal pieces from cell `from` (at point `from_point`) to
+/// `to.cell`, ending with the visit cell; `None` if `to` is not reachable.
 ///
-/// A* over cells: moving between neighbours costs the path length from centre
-/// to the portal's centre to the next centre; the heuristic is the straight-line
-/// distance to the visit point, which never overestimates.
-pub(super) fn leg(complex: &CellComplex, from: usize, to: &Station) -> Option<Vec<Cell>> {
-    let center = |c: usize| complex.cells[c].cell.center();
-    let target_center = center(to.cell);
-    let mut best: HashMap<usize, f64> = HashMap::from([(from, 0.0)]);
-    let mut parent: HashMap<usize, (usize, Cell)> = HashMap::new();
-    let mut open = BinaryHeap::from([Entry {
-        estimate: euclidean(&center(from), &to.point),
+/// A* over passages: each passage is crossed at its point nearest the point
+/// where the way entered the cell before (a straight segment inside that
+/// convex cell), so a leg is measured along the way it can take, not through
+/// cells' centres, which in long cells sent legs the long way round. The
+/// heuristic, the distance to the visit, never overestimates.
+pub(super) fn leg(
+    complex: &CellComplex,
+    from: usize,
+    from_point: &[f64],
+    to: &Station,
+) -> Option<Vec<Cell>> {
+    let remaining = |p: &[f64]| way(p, &clamped(p, &to.visit));
+    let mut labels = vec![Label {
         cell: from,
+        point: from_point.to_vec(),
+        cost: 0.0,
+        key: None,
+        parent: None,
+    }];
+    let mut best: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut open = BinaryHeap::from([Entry {
+        estimate: remaining(from_point),
+        label: 0,
     }]);
-    while let Some(Entry { cell, .. }) = open.pop() {
+    let mut arrived = None;
+    while let Some(Entry { label, .. }) = open.pop() {
+        let Label { cell, cost, .. } = labels[label];
+        if labels[label].key.is_some_and(|key| best[&key] != label) {
+            continue; // superseded by a shorter way through its passage
+        }
         if cell == to.cell {
+            // Queued at its whole length to the visit, the least left.
+            arrived = Some(label);
             break;
         }
-        let here = center(cell);
-        let cost = best[&cell];
-        for portal in complex.portals(cell) {
-            let via = portal.piece.center();
-            let next = cost + euclidean(&here, &via) + euclidean(&via, &center(portal.to));
-            if best.get(&portal.to).is_none_or(|&b| next < b) {
-                best.insert(portal.to, next);
-                parent.insert(portal.to, (cell, portal.piece.clone()));
-                let remaining = euclidean(&center(portal.to), &to.point)
-                    .min(euclidean(&center(portal.to), &target_center));
-                open.push(Entry {
-                    estimate: next + remaining,
-                    cell: portal.to,
-                });
+        for (k, portal) in complex.portals(cell).iter().enumerate() {
+            let point = clamped(&labels[label].point, &portal.piece);
+            let next = cost + way(&labels[label].point, &point);
+            let key = (cell, k);
+            if best.get(&key).is_some_and(|&b| labels[b].cost <= next) {
+                continue;
             }
+            let estimate = next + remaining(&point);
+            best.insert(key, labels.len());
+            open.push(Entry {
+                estimate,
+                label: labels.len(),
+            });
+            labels.push(Label {
+                cell: portal.to,
+                point,
+                cost: next,
+                key: Some(key),
+                parent: Some((label, portal.piece.clone())),
+            });
         }
     }
-    if !best.contains_key(&to.cell) {
-        return None;
-    }
+    let mut at = arrived?;
     let mut steps = vec![to.visit.clone(), complex.cells[to.cell].cell.clone()];
-    let mut at = to.cell;
-    while at != from {
-        let (previous, piece) = parent[&at].clone();
+    while let Some((previous, piece)) = labels[at].parent.clone() {
         steps.push(piece);
-        steps.push(complex.cells[previous].cell.clone());
+        steps.push(complex.cells[labels[previous].cell].cell.clone());
         at = previous;
     }
     steps.reverse();
@@ -250,6 +306,90 @@ pub(super) fn shortest_open_path(
     Some(order)
 }
 
+/// Most work (states times moves) [`touching_open_path`] may do.
+const TOUCHING_WORK: usize = 5_000_000;
+
+/// Most places per visit [`touching_open_path`] considers.
+const TOUCHING_PLACES: usize = 16;
+
+/// An open path from `origin` through one place of every visit, each place
+/// entered at its point nearest the point before (a visit needs only to
+/// touch its goal): a dynamic program over (visits made, last place), each
+/// state keeping its shortest way by largest-axis lengths, straight. Which
+/// places and which order go together is chosen at once, so a visit may be
+/// made where it suits the path rather than where it suits a tour. Returns
+/// the order and, per visit, the place and point chosen; `None` beyond
+/// [`EXACT_PATH_POINTS`] visits.
+///
+/// Only the first places of a visit are considered, as many as keep the
+/// work within [`TOUCHING_WORK`] (at most [`TOUCHING_PLACES`]).
+pub(super) fn touching_open_path(
+    origin: &[f64],
+    places: &[Vec<Station>],
+) -> Option<(Vec<usize>, Vec<Station>)> {
+    let n = places.len();
+    if n == 0 || n > EXACT_PATH_POINTS {
+        return None;
+    }
+    let per_visit = ((TOUCHING_WORK as f64 / (1usize << n) as f64).sqrt() / n as f64) as usize;
+    let per_visit = per_visit.clamp(1, TOUCHING_PLACES);
+    // Nodes: (visit, place), flattened.
+    let nodes: Vec<(usize, &Station)> = places
+        .iter()
+        .enumerate()
+        .flat_map(|(k, p)| p.iter().take(per_visit).map(move |s| (k, s)))
+        .collect();
+    let m = nodes.len();
+    let full = (1usize << n) - 1;
+    let state = |set: usize, node: usize| set * m + node;
+    let mut cost = vec![f64::INFINITY; (full + 1) * m];
+    let mut point: Vec<Vec<f64>> = vec![Vec::new(); (full + 1) * m];
+    let mut parent = vec![usize::MAX; (full + 1) * m];
+    for (i, (k, station)) in nodes.iter().enumerate() {
+        cost[state(1 << k, i)] = gap(origin, &station.visit);
+        point[state(1 << k, i)] = clamped(origin, &station.visit);
+    }
+    for set in 1..=full {
+        for (i, &(k, _)) in nodes.iter().enumerate() {
+            let here = state(set, i);
+            if set >> k & 1 == 0 || !cost[here].is_finite() {
+                continue;
+            }
+            for (j, &(l, next)) in nodes.iter().enumerate() {
+                if set >> l & 1 == 1 {
+                    continue;
+                }
+                let through = cost[here] + gap(&point[here], &next.visit);
+                let there = state(set | 1 << l, j);
+                if through < cost[there] {
+                    cost[there] = through;
+                    point[there] = clamped(&point[here], &next.visit);
+                    parent[there] = here;
+                }
+            }
+        }
+    }
+    let last = (0..m).min_by(|&a, &b| cost[state(full, a)].total_cmp(&cost[state(full, b)]))?;
+    let mut chosen: Vec<Option<Station>> = vec![None; n];
+    let mut order = Vec::with_capacity(n);
+    let mut at = state(full, last);
+    loop {
+        let (k, station) = nodes[at % m];
+        order.push(k);
+        chosen[k] = Some(Station {
+            point: point[at].clone(),
+            ..station.clone()
+        });
+        if parent[at] == usize::MAX {
+            break;
+        }
+        at = parent[at];
+    }
+    order.reverse();
+    let chosen = chosen.into_iter().collect::<Option<Vec<Station>>>()?;
+    Some((order, chosen))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -329,5 +469,118 @@ mod tests {
             prop_assert!(length <= through_centres + 1e-9, "{length} > {through_centres}");
             prop_assert!(length >= straight - 1e-9, "{length} < {straight}");
         }
+
+        /// With every place a point, where a place is entered does not
+        /// depend on the way there, and the program is exact: no order of
+        /// the visits and choice of their places is shorter.
+        #[test]
+        fn touching_points_is_the_shortest_of_all_orders_and_places(
+            origin in prop::collection::vec(-10i32..=10, 2),
+            visits in prop::collection::vec(
+                prop::collection::vec(prop::collection::vec(-10i32..=10, 2), 1..4),
+                1..5,
+            ),
+        ) {
+            let origin: Vec<f64> = origin.into_iter().map(f64::from).collect();
+            let places: Vec<Vec<Station>> = visits
+                .iter()
+                .map(|points| points.iter().map(|p| point_station(p, p)).collect())
+                .collect();
+            let (order, chosen) = touching_open_path(&origin, &places).expect("few visits");
+            prop_assert_eq!(sorted(&order), (0..places.len()).collect::<Vec<_>>());
+            let length = open_length(&origin, &order, &chosen);
+            let best = every_order_and_place(&origin, &places);
+            prop_assert!((length - best).abs() < 1e-9, "{length} against {best}");
+        }
+
+        /// Any boxes: one place of every visit, each entered at a point of
+        /// its box, in some order of the visits.
+        #[test]
+        fn touching_boxes_chooses_a_point_of_a_place_of_every_visit(
+            origin in prop::collection::vec(-10i32..=10, 2),
+            visits in prop::collection::vec(
+                prop::collection::vec(
+                    (prop::collection::vec(-10i32..=10, 2), prop::collection::vec(0i32..=4, 2)),
+                    1..4,
+                ),
+                1..6,
+            ),
+        ) {
+            let origin: Vec<f64> = origin.into_iter().map(f64::from).collect();
+            let places: Vec<Vec<Station>> = visits
+                .iter()
+                .map(|boxes| {
+                    boxes
+                        .iter()
+                        .map(|(lo, size)| {
+                            let hi: Vec<i32> = lo.iter().zip(size).map(|(l, s)| l + s).collect();
+                            point_station(lo, &hi)
+                        })
+                        .collect()
+                })
+                .collect();
+            let (order, chosen) = touching_open_path(&origin, &places).expect("few visits");
+            prop_assert_eq!(sorted(&order), (0..places.len()).collect::<Vec<_>>());
+            for (k, station) in chosen.iter().enumerate() {
+                let place = places[k]
+                    .iter()
+                    .find(|p| p.cell == station.cell)
+                    .expect("a place of its own visit");
+                prop_assert_eq!(&place.visit, &station.visit);
+                let b = &station.visit;
+                prop_assert!((0..2).all(|j| b.lo[j] <= station.point[j] && station.point[j] <= b.hi[j]));
+            }
+        }
+    }
+
+    /// A station whose place is the box from `lo` to `hi`; its cell number
+    /// names the place.
+    fn point_station(lo: &[i32], hi: &[i32]) -> Station {
+        thread_local!(static NEXT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) });
+        let visit = Cell {
+            lo: lo.iter().map(|&x| f64::from(x)).collect(),
+            hi: hi.iter().map(|&x| f64::from(x)).collect(),
+        };
+        Station {
+            cell: NEXT.with(|n| n.replace(n.get() + 1)),
+            point: visit.center(),
+            visit,
+        }
+    }
+
+    fn sorted(order: &[usize]) -> Vec<usize> {
+        let mut sorted = order.to_vec();
+        sorted.sort_unstable();
+        sorted
+    }
+
+    /// The largest-axis length of the path from `origin` through the
+    /// chosen points of the visits in `order`.
+    fn open_length(origin: &[f64], order: &[usize], chosen: &[Station]) -> f64 {
+        let mut here = origin;
+        let mut length = 0.0;
+        for &k in order {
+            length += max_axis_distance(here, &chosen[k].point);
+            here = &chosen[k].point;
+        }
+        length
+    }
+
+    /// The oracle: every order of the visits and every choice of their
+    /// (point) places, tried.
+    fn every_order_and_place(origin: &[f64], places: &[Vec<Station>]) -> f64 {
+        fn walk(here: &[f64], left: &mut Vec<&[Station]>) -> f64 {
+            let mut best = if left.is_empty() { 0.0 } else { f64::INFINITY };
+            for k in 0..left.len() {
+                let visit = left.remove(k);
+                for place in visit {
+                    best =
+                        best.min(max_axis_distance(here, &place.point) + walk(&place.point, left));
+                }
+                left.insert(k, visit);
+            }
+            best
+        }
+        walk(origin, &mut places.iter().map(|p| p.as_slice()).collect())
     }
 }
