@@ -100,6 +100,7 @@ pub(super) fn stages(
     clearance: f64,
     same_word: &dyn Fn(&Cell, &Cell) -> bool,
     free: Option<&FreeSpace>,
+    dropping: Dropping,
 ) -> Stages {
     let cells = &corridor.cells;
     let last = cells.len() - 1;
@@ -108,7 +109,7 @@ pub(super) fn stages(
         let grown = [clearance, margin / 2.0]
             .into_iter()
             .filter(|&keep| keep >= margin / 2.0)
-            .find_map(|keep| grown_stages(corridor, margin, keep, free));
+            .find_map(|keep| grown_stages(corridor, margin, keep, free, dropping));
         if let Some(grown) = grown {
             return grown;
         }
@@ -176,6 +177,18 @@ pub(super) fn stages(
         list: out,
         cycle_start,
     }
+}
+
+/// Whether a grown stage whose neighbours' boxes meet is dropped.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Dropping {
+    /// Dropped: fewer stages let a chain of order two or more swing through
+    /// at speed, and keep its programs small.
+    WhereNeighboursMeet,
+    /// Kept: a first-order chain's time is its path's length, and the
+    /// meeting of the neighbours can lie off the way (mc-small 072: 27.3 s
+    /// with stages dropped, 22.5 s with every one kept).
+    KeepEvery,
 }
 
 /// Free space made of boxes, for growing stages of reach-or-recur witnesses
@@ -283,10 +296,17 @@ fn shy(x: f64) -> f64 {
 /// Stages of a reach-or-recur witness grown into free boxes: each cell's
 /// box grown as far as the free space allows (a visit within the regions
 /// that held it), repeated boxes merged, and a stage dropped where its
-/// neighbours' boxes meet. A sample in the meeting of two consecutive boxes
-/// and the next in the second span a segment inside the second. `None` when
-/// some consecutive boxes do not meet, or the start is not in the first.
-fn grown_stages(corridor: &Corridor, margin: f64, keep: f64, free: &FreeSpace) -> Option<Stages> {
+/// neighbours' boxes meet (as `dropping` says). A sample in the meeting of
+/// two consecutive boxes and the next in the second span a segment inside
+/// the second. `None` when some consecutive boxes do not meet, or the start
+/// is not in the first.
+fn grown_stages(
+    corridor: &Corridor,
+    margin: f64,
+    keep: f64,
+    free: &FreeSpace,
+    dropping: Dropping,
+) -> Option<Stages> {
     let cells = &corridor.cells;
     let start = &cells[0].point;
     let mut boxes: Vec<GrownBox> = Vec::new();
@@ -374,7 +394,10 @@ fn grown_stages(corridor: &Corridor, margin: f64, keep: f64, free: &FreeSpace) -
     for (i, stage) in boxes.into_iter().enumerate() {
         while kept.len() >= 2 {
             let (last, before) = (&kept[kept.len() - 1], &kept[kept.len() - 2]);
-            if last.pinned || before.inner.intersection(&stage.arrival).is_none() {
+            if last.pinned
+                || matches!(dropping, Dropping::KeepEvery)
+                || before.inner.intersection(&stage.arrival).is_none()
+            {
                 break;
             }
             kept.pop();
@@ -1523,6 +1546,46 @@ mod tests {
         assert!(cycle.states.iter().any(|x| goal.contains(&x[..2])));
     }
 
+    /// From the start's cell through a taller cell to a goal's cell: the
+    /// grown boxes of the two ends meet under the obstacles above them, so
+    /// dropping leaves out the stages between; kept, every cell has one.
+    #[test]
+    fn a_first_order_chain_keeps_the_stage_its_neighbours_meet_around() {
+        let free = free_space(&[(vec![0, 1], vec![1, 2]), (vec![2, 1], vec![1, 2])]);
+        let cell = |lo: &[f64], hi: &[f64], visit: bool| CorridorCell {
+            cell: Cell::open_interior(&boxed(lo, hi)),
+            point: lo.iter().zip(hi).map(|(a, b)| 0.5 * (a + b)).collect(),
+            visit,
+        };
+        let corridor = Corridor {
+            cells: vec![
+                CorridorCell {
+                    cell: Cell {
+                        lo: vec![0.5, 0.5],
+                        hi: vec![0.5, 0.5],
+                    },
+                    point: vec![0.5, 0.5],
+                    visit: false,
+                },
+                cell(&[0.0, 0.0], &[1.0, 1.0], false),
+                cell(&[1.0, 0.0], &[2.0, 2.0], false),
+                cell(&[2.0, 0.0], &[3.0, 1.0], true),
+            ],
+            cycle_start: 3,
+        };
+        let with = |dropping| stages(&corridor, 1e-3, 0.0, &|_, _| true, Some(&free), dropping);
+        let (dropped, kept) = (
+            with(Dropping::WhereNeighboursMeet),
+            with(Dropping::KeepEvery),
+        );
+        assert_eq!(kept.list.len(), corridor.cells.len(), "{kept:?}");
+        assert!(dropped.list.len() < kept.list.len(), "{dropped:?}");
+        // Every stage still leaves into the next.
+        for s in kept.list.windows(2) {
+            assert!(s[0].exit.intersection(&s[1].inner).is_some(), "{kept:?}");
+        }
+    }
+
     #[test]
     fn a_visit_is_made_at_speed_and_the_run_brakes_beyond_the_goal() {
         // From rest at the origin to the goal [4, 5] x [-1, 1] of an empty
@@ -1551,7 +1614,14 @@ mod tests {
             ],
             cycle_start: 2,
         };
-        let grown = stages(&corridor, 1e-3, 0.0, &|_, _| true, Some(&free));
+        let grown = stages(
+            &corridor,
+            1e-3,
+            0.0,
+            &|_, _| true,
+            Some(&free),
+            Dropping::WhereNeighboursMeet,
+        );
         let visit = grown.cycle_start;
         assert_eq!(grown.all_visited, visit, "{grown:?}");
         let goal_has = |b: &BoxRegion| goal.contains(&b.lo) && goal.contains(&b.hi);

@@ -568,6 +568,10 @@ pub fn motion(
             how.clearance,
             how.same_word,
             how.free,
+            match order {
+                1 => corridor::Dropping::KeepEvery,
+                _ => corridor::Dropping::WhereNeighboursMeet,
+            },
         );
         let chain = corridor::Chain {
             init,
