@@ -3,8 +3,8 @@
 use std::collections::{HashMap, VecDeque};
 
 use super::route::{
-    leg, leg_length, nearest_neighbour, shortest_open_path, touching_open_path, two_opt, Station,
-    EXACT_PATH_POINTS,
+    clamped, leg, leg_length, nearest_neighbour, shortest_open_path, touching_open_path, two_opt,
+    Station, EXACT_PATH_POINTS,
 };
 use super::{DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness};
 use crate::abstraction::{
@@ -129,6 +129,7 @@ pub(super) fn decide(
     };
     let mut witness = lasso(
         &complex,
+        &obstacle_boxes,
         start,
         start_cell,
         reach_stations,
@@ -139,6 +140,7 @@ pub(super) fn decide(
     if let (Some(w), true) = (witness.as_mut(), shared) {
         w.alternative = lasso(
             &complex,
+            &obstacle_boxes,
             start,
             start_cell,
             share_visits(&complex, &component, &reach_goals, Sharing::None),
@@ -642,6 +644,7 @@ fn points(recur: &[Station]) -> Vec<Vec<f64>> {
 /// visits, each made at the place of it that suits its neighbours.
 fn lasso(
     complex: &CellComplex,
+    obstacles: &[BoxRegion],
     start: &[f64],
     start_cell: usize,
     reach_places: Vec<Vec<Station>>,
@@ -714,7 +717,18 @@ fn lasso(
     if (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
         let origin = (from_cell, last_reach.as_slice());
         let mut best = routed_open_path(complex, &mut legs, origin, &recur_places, tour, recur);
-        if let Some((order, placed)) = touching_open_path(&last_reach, &recur_places) {
+        // Straight ways that meet an obstacle are measured round it.
+        let mut detour = |from: Option<&Station>, point: &[f64], to: &Station| {
+            let end = clamped(point, &to.visit);
+            if segment_is_free(point, &end, obstacles) {
+                return 0.0;
+            }
+            let cell = from.map_or(from_cell, |f| f.cell);
+            leg(complex, cell, point, to).map_or(f64::INFINITY, |steps| {
+                leg_length(point, &steps) - crate::geometry::max_axis_distance(point, &end)
+            })
+        };
+        if let Some((order, placed)) = touching_open_path(&last_reach, &recur_places, &mut detour) {
             let other = routed_open_path(complex, &mut legs, origin, &recur_places, order, placed);
             if other.0 < best.0 - 1e-9 {
                 best = other;
@@ -961,6 +975,62 @@ mod tests {
         };
         let length = leg_length(&start, &w.prefix[1..]);
         assert!(length < 10.0, "the leg is {length} long");
+    }
+
+    /// mc-small 041: goal 2 has a thin part beside goals 6 and 7, on the way
+    /// from the goals near the start, and larger parts round an obstacle.
+    /// Straight, the far parts look near (through the obstacle), and the
+    /// run saw every goal at 31 s (first order); measured round the
+    /// obstacle, the open path touches goal 2 beside goal 6 (22 s).
+    #[test]
+    fn a_visit_is_placed_by_the_way_round_obstacles_not_through_them() {
+        let b2 = |lo: [f64; 2], hi: [f64; 2]| BoxRegion::new(lo.to_vec(), hi.to_vec());
+        let named = |list: &[(&str, [f64; 2], [f64; 2])]| -> Vec<(String, BoxRegion)> {
+            list.iter()
+                .map(|(n, lo, hi)| (n.to_string(), b2(*lo, *hi)))
+                .collect()
+        };
+        let regions = named(&[
+            ("goal_0", [-0.242987, -1.36207], [1.225, 6.93578]),
+            ("goal_1", [1.87169, 1.47118], [8.13045, 2.06724]),
+            ("goal_2", [-2.24637, -4.54633], [5.77998, -2.86104]),
+            ("goal_3", [-8.66668, 4.67941], [-2.1449, 7.94432]),
+            ("goal_4", [-7.44473, -8.9018], [-3.53276, 9.90609]),
+            ("goal_5", [-6.42965, -7.42441], [-1.83311, 4.84016]),
+            ("goal_6", [3.07375, -1.0933], [6.97527, 0.218287]),
+            ("goal_7", [0.664836, -5.72182], [8.39478, -0.38022]),
+        ]);
+        let obstacles = named(&[
+            ("obstacle_0", [-9.57815, -3.44444], [2.91611, 2.29354]),
+            ("obstacle_1", [1.04655, -5.63923], [8.02673, -3.17347]),
+            ("obstacle_2", [-4.21963, -2.88631], [-0.18556, 3.96549]),
+            ("obstacle_3", [1.90981, -9.77519], [7.66954, -8.2069]),
+        ]);
+        let workspace = b2([-10.0, -10.0], [10.0, 10.0]);
+        let world = BoxWorld {
+            workspace: &workspace,
+            regions: &regions,
+            obstacles: &obstacles,
+            start: &[-9.55345, 5.37148],
+        };
+        let task = ReachTask {
+            recur: regions.iter().map(|(n, _)| n.clone()).collect(),
+            reach: vec![],
+        };
+        let mut stats = DecisionStats::default();
+        let answer = decide(&world, &task, &DecideOptions::default(), false, &mut stats);
+        let Ok(Realizability::Realizable(w)) = answer else {
+            panic!("realizable: {answer:?}");
+        };
+        // Goals overlap, so the alternative is the lasso with a visit per
+        // goal: it touches goal 2 beside goal 6, right of obstacle 0.
+        let lasso = w.alternative.as_deref().expect("goals share visits");
+        let cells: Vec<&Cell> = lasso.prefix.iter().chain(&lasso.cycle).collect();
+        let goal_2 = (0..lasso.visits.len())
+            .find(|&k| visited(lasso, k, &regions).contains(&"goal_2"))
+            .map(|k| cells[lasso.visits[k]])
+            .expect("goal 2 is visited");
+        assert!(goal_2.lo[0] >= 2.9, "goal 2 visited at {goal_2:?}");
     }
 
     /// Goals that overlap share a visit in the witness; its alternative

@@ -43,7 +43,7 @@ impl PartialOrd for Entry {
 }
 
 /// The point of `cell`'s closure nearest `p` on every axis.
-fn clamped(p: &[f64], cell: &Cell) -> Vec<f64> {
+pub(super) fn clamped(p: &[f64], cell: &Cell) -> Vec<f64> {
     (0..p.len())
         .map(|j| p[j].clamp(cell.lo[j], cell.hi[j]))
         .collect()
@@ -312,13 +312,20 @@ const TOUCHING_WORK: usize = 5_000_000;
 /// Most places per visit [`touching_open_path`] considers.
 const TOUCHING_PLACES: usize = 16;
 
+/// Most pairs of places whose detours [`touching_open_path`] asks for.
+const DETOUR_PAIRS: usize = 1024;
+
 /// An open path from `origin` through one place of every visit, each place
 /// entered at its point nearest the point before (a visit needs only to
 /// touch its goal): a dynamic program over (visits made, last place), each
-/// state keeping its shortest way by largest-axis lengths, straight. Which
-/// places and which order go together is chosen at once, so a visit may be
-/// made where it suits the path rather than where it suits a tour. Returns
-/// the order and, per visit, the place and point chosen; `None` beyond
+/// state keeping its shortest way, by largest-axis lengths. Which places and
+/// which order go together is chosen at once, so a visit may be made where
+/// it suits the path rather than where it suits a tour. A way from one
+/// place (`None`: the origin) to another costs its straight length plus
+/// `detour(from, point, to)`, asked once per pair of places from the point
+/// of `from` nearest the origin (up to [`DETOUR_PAIRS`] pairs; beyond, none):
+/// how much longer than straight the way round obstacles is. Returns the
+/// order and, per visit, the place and point chosen; `None` beyond
 /// [`EXACT_PATH_POINTS`] visits.
 ///
 /// Only the first places of a visit are considered, as many as keep the
@@ -326,6 +333,7 @@ const TOUCHING_PLACES: usize = 16;
 pub(super) fn touching_open_path(
     origin: &[f64],
     places: &[Vec<Station>],
+    detour: &mut dyn FnMut(Option<&Station>, &[f64], &Station) -> f64,
 ) -> Option<(Vec<usize>, Vec<Station>)> {
     let n = places.len();
     if n == 0 || n > EXACT_PATH_POINTS {
@@ -340,13 +348,31 @@ pub(super) fn touching_open_path(
         .flat_map(|(k, p)| p.iter().take(per_visit).map(move |s| (k, s)))
         .collect();
     let m = nodes.len();
+    let asks = m * (m + 1) <= DETOUR_PAIRS;
+    let mut detour = |from: Option<&Station>, to: &Station| -> f64 {
+        if !asks {
+            return 0.0;
+        }
+        let point = from.map_or(origin.to_vec(), |f| clamped(origin, &f.visit));
+        detour(from, &point, to).max(0.0)
+    };
+    let from_origin: Vec<f64> = nodes.iter().map(|&(_, s)| detour(None, s)).collect();
+    let between: Vec<Vec<f64>> = nodes
+        .iter()
+        .map(|&(k, a)| {
+            nodes
+                .iter()
+                .map(|&(l, b)| if k == l { 0.0 } else { detour(Some(a), b) })
+                .collect()
+        })
+        .collect();
     let full = (1usize << n) - 1;
     let state = |set: usize, node: usize| set * m + node;
     let mut cost = vec![f64::INFINITY; (full + 1) * m];
     let mut point: Vec<Vec<f64>> = vec![Vec::new(); (full + 1) * m];
     let mut parent = vec![usize::MAX; (full + 1) * m];
     for (i, (k, station)) in nodes.iter().enumerate() {
-        cost[state(1 << k, i)] = gap(origin, &station.visit);
+        cost[state(1 << k, i)] = gap(origin, &station.visit) + from_origin[i];
         point[state(1 << k, i)] = clamped(origin, &station.visit);
     }
     for set in 1..=full {
@@ -359,7 +385,7 @@ pub(super) fn touching_open_path(
                 if set >> l & 1 == 1 {
                     continue;
                 }
-                let through = cost[here] + gap(&point[here], &next.visit);
+                let through = cost[here] + gap(&point[here], &next.visit) + between[i][j];
                 let there = state(set | 1 << l, j);
                 if through < cost[there] {
                     cost[there] = through;
@@ -472,7 +498,8 @@ mod tests {
 
         /// With every place a point, where a place is entered does not
         /// depend on the way there, and the program is exact: no order of
-        /// the visits and choice of their places is shorter.
+        /// the visits and choice of their places is shorter, detours
+        /// included.
         #[test]
         fn touching_points_is_the_shortest_of_all_orders_and_places(
             origin in prop::collection::vec(-10i32..=10, 2),
@@ -486,10 +513,12 @@ mod tests {
                 .iter()
                 .map(|points| points.iter().map(|p| point_station(p, p)).collect())
                 .collect();
-            let (order, chosen) = touching_open_path(&origin, &places).expect("few visits");
+            let (order, chosen) =
+                touching_open_path(&origin, &places, &mut |from, _, to| detour(from, to))
+                    .expect("few visits");
             prop_assert_eq!(sorted(&order), (0..places.len()).collect::<Vec<_>>());
             let length = open_length(&origin, &order, &chosen);
-            let best = every_order_and_place(&origin, &places);
+            let best = every_order_and_place(&origin, None, &places);
             prop_assert!((length - best).abs() < 1e-9, "{length} against {best}");
         }
 
@@ -519,7 +548,7 @@ mod tests {
                         .collect()
                 })
                 .collect();
-            let (order, chosen) = touching_open_path(&origin, &places).expect("few visits");
+            let (order, chosen) = touching_open_path(&origin, &places, &mut |_, _, _| 0.0).expect("few visits");
             prop_assert_eq!(sorted(&order), (0..places.len()).collect::<Vec<_>>());
             for (k, station) in chosen.iter().enumerate() {
                 let place = places[k]
@@ -554,33 +583,38 @@ mod tests {
         sorted
     }
 
-    /// The largest-axis length of the path from `origin` through the
-    /// chosen points of the visits in `order`.
+    /// A detour of 0 to 4 by the pair of places (`None`: the origin).
+    fn detour(from: Option<&Station>, to: &Station) -> f64 {
+        let a = from.map_or(1000, |s| s.cell);
+        ((a * 7 + to.cell * 3) % 5) as f64
+    }
+
+    /// The length of the path from `origin` through the chosen points of
+    /// the visits in `order`: largest-axis, detours included.
     fn open_length(origin: &[f64], order: &[usize], chosen: &[Station]) -> f64 {
-        let mut here = origin;
+        let (mut here, mut from) = (origin, None);
         let mut length = 0.0;
         for &k in order {
-            length += max_axis_distance(here, &chosen[k].point);
-            here = &chosen[k].point;
+            length += max_axis_distance(here, &chosen[k].point) + detour(from, &chosen[k]);
+            (here, from) = (&chosen[k].point, Some(&chosen[k]));
         }
         length
     }
 
     /// The oracle: every order of the visits and every choice of their
-    /// (point) places, tried.
-    fn every_order_and_place(origin: &[f64], places: &[Vec<Station>]) -> f64 {
-        fn walk(here: &[f64], left: &mut Vec<&[Station]>) -> f64 {
-            let mut best = if left.is_empty() { 0.0 } else { f64::INFINITY };
-            for k in 0..left.len() {
-                let visit = left.remove(k);
-                for place in visit {
-                    best =
-                        best.min(max_axis_distance(here, &place.point) + walk(&place.point, left));
-                }
-                left.insert(k, visit);
-            }
-            best
+    /// (point) places, tried, from `here` (at place `from`).
+    fn every_order_and_place(here: &[f64], from: Option<&Station>, places: &[Vec<Station>]) -> f64 {
+        if places.is_empty() {
+            return 0.0;
         }
-        walk(origin, &mut places.iter().map(|p| p.as_slice()).collect())
+        let mut best = f64::INFINITY;
+        for k in 0..places.len() {
+            let mut left = places.to_vec();
+            for place in left.remove(k) {
+                let way = max_axis_distance(here, &place.point) + detour(from, &place);
+                best = best.min(way + every_order_and_place(&place.point, Some(&place), &left));
+            }
+        }
+        best
     }
 }
