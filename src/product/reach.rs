@@ -127,11 +127,14 @@ pub(super) fn decide(
     } else {
         Offer::Reordered
     };
-    let mut witness = lasso(
-        &complex,
-        &obstacle_boxes,
+    let ground = Ground {
+        complex: &complex,
+        obstacles: &obstacle_boxes,
         start,
         start_cell,
+    };
+    let mut witness = lasso(
+        &ground,
         reach_stations,
         recur_stations,
         offer,
@@ -139,10 +142,7 @@ pub(super) fn decide(
     );
     if let (Some(w), true) = (witness.as_mut(), shared) {
         w.alternative = lasso(
-            &complex,
-            &obstacle_boxes,
-            start,
-            start_cell,
+            &ground,
             share_visits(&complex, &component, &reach_goals, Sharing::None),
             share_visits(&complex, &component, &recur_goals, Sharing::None),
             Offer::Nothing,
@@ -640,18 +640,31 @@ fn points(recur: &[Station]) -> Vec<Vec<f64>> {
     recur.iter().map(|s| s.point.clone()).collect()
 }
 
+/// Where lassos are built: the decomposition, the obstacles, the start
+/// and its cell.
+#[derive(Clone, Copy)]
+struct Ground<'a> {
+    complex: &'a CellComplex,
+    obstacles: &'a [BoxRegion],
+    start: &'a [f64],
+    start_cell: usize,
+}
+
 /// The lasso: start, the reach visits, then a short tour of the recurring
 /// visits, each made at the place of it that suits its neighbours.
 fn lasso(
-    complex: &CellComplex,
-    obstacles: &[BoxRegion],
-    start: &[f64],
-    start_cell: usize,
+    ground: &Ground,
     reach_places: Vec<Vec<Station>>,
     recur_places: Vec<Vec<Station>>,
     offer: Offer,
     deadline: Option<std::time::Instant>,
 ) -> Option<Witness> {
+    let Ground {
+        complex,
+        obstacles,
+        start,
+        start_cell,
+    } = *ground;
     // Reach visits by nearest neighbour, each at its place nearest the last.
     let mut reach: Vec<Station> = Vec::with_capacity(reach_places.len());
     let mut left: Vec<&Vec<Station>> = reach_places.iter().collect();

@@ -312,6 +312,10 @@ const TOUCHING_WORK: usize = 5_000_000;
 /// Most places per visit [`touching_open_path`] considers.
 const TOUCHING_PLACES: usize = 16;
 
+/// How much longer than straight the way from a place (`None`: the
+/// origin), at a point, to another place is.
+pub(super) type Detour<'a> = dyn FnMut(Option<&Station>, &[f64], &Station) -> f64 + 'a;
+
 /// Most pairs of places whose detours [`touching_open_path`] asks for.
 const DETOUR_PAIRS: usize = 1024;
 
@@ -333,7 +337,7 @@ const DETOUR_PAIRS: usize = 1024;
 pub(super) fn touching_open_path(
     origin: &[f64],
     places: &[Vec<Station>],
-    detour: &mut dyn FnMut(Option<&Station>, &[f64], &Station) -> f64,
+    detour: &mut Detour,
 ) -> Option<(Vec<usize>, Vec<Station>)> {
     let n = places.len();
     if n == 0 || n > EXACT_PATH_POINTS {
