@@ -1350,6 +1350,27 @@ mod tests {
         }
     }
 
+    /// The corridor cell of the open box from `lo` to `hi`.
+    fn cell(lo: &[f64], hi: &[f64], visit: bool) -> CorridorCell {
+        CorridorCell {
+            cell: Cell::open_interior(&boxed(lo, hi)),
+            point: lo.iter().zip(hi).map(|(a, b)| 0.5 * (a + b)).collect(),
+            visit,
+        }
+    }
+
+    /// The corridor cell of the point `p` (the start's).
+    fn point_cell(p: &[f64], visit: bool) -> CorridorCell {
+        CorridorCell {
+            cell: Cell {
+                lo: p.to_vec(),
+                hi: p.to_vec(),
+            },
+            point: p.to_vec(),
+            visit,
+        }
+    }
+
     /// The stage of box `b`, leaving into `next`.
     fn stage(b: &BoxRegion, next: Option<&BoxRegion>) -> Stage {
         Stage {
@@ -1552,21 +1573,9 @@ mod tests {
     #[test]
     fn a_first_order_chain_keeps_the_stage_its_neighbours_meet_around() {
         let free = free_space(&[(vec![0, 1], vec![1, 2]), (vec![2, 1], vec![1, 2])]);
-        let cell = |lo: &[f64], hi: &[f64], visit: bool| CorridorCell {
-            cell: Cell::open_interior(&boxed(lo, hi)),
-            point: lo.iter().zip(hi).map(|(a, b)| 0.5 * (a + b)).collect(),
-            visit,
-        };
         let corridor = Corridor {
             cells: vec![
-                CorridorCell {
-                    cell: Cell {
-                        lo: vec![0.5, 0.5],
-                        hi: vec![0.5, 0.5],
-                    },
-                    point: vec![0.5, 0.5],
-                    visit: false,
-                },
+                point_cell(&[0.5, 0.5], false),
                 cell(&[0.0, 0.0], &[1.0, 1.0], false),
                 cell(&[1.0, 0.0], &[2.0, 2.0], false),
                 cell(&[2.0, 0.0], &[3.0, 1.0], true),
@@ -1593,21 +1602,9 @@ mod tests {
         let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
         let mut free = free_space(&[]);
         free.regions.push(goal.clone());
-        let cell = |lo: &[f64], hi: &[f64], visit: bool| CorridorCell {
-            cell: Cell::open_interior(&boxed(lo, hi)),
-            point: lo.iter().zip(hi).map(|(a, b)| 0.5 * (a + b)).collect(),
-            visit,
-        };
         let corridor = Corridor {
             cells: vec![
-                CorridorCell {
-                    cell: Cell {
-                        lo: vec![0.0, 0.0],
-                        hi: vec![0.0, 0.0],
-                    },
-                    point: vec![0.0, 0.0],
-                    visit: true,
-                },
+                point_cell(&[0.0, 0.0], true),
                 cell(&[-10.0, -1.0], &[4.0, 1.0], false),
                 cell(&[4.0, -1.0], &[5.0, 1.0], true),
                 cell(&[4.0, -1.0], &[5.0, 1.0], true),
