@@ -798,7 +798,7 @@ fn lasso(
 
 /// The lasso from `start` through the reach visits, then around the
 /// recurring visits in the order of `tour`, its legs routed (`legs` holds
-/// those routed already for these visits).
+/// those routed already).
 fn join(
     complex: &CellComplex,
     start: &[f64],
