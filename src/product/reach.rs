@@ -498,9 +498,7 @@ fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> (f64
     places
         .iter()
         .map(|place| {
-            let point: Vec<f64> = (0..aim.len())
-                .map(|j| aim[j].clamp(place.visit.lo[j], place.visit.hi[j]))
-                .collect();
+            let point = clamped(&aim, &place.visit);
             let cost = distance(before, &point) + after.map_or(0.0, |a| distance(&point, a));
             (cost, point, place)
         })
@@ -749,7 +747,7 @@ fn lasso(
         }
         (_, tour, recur) = best;
     }
-    let mut witness = join(complex, start, start_cell, &reach, &recur, &tour, legs)?;
+    let mut witness = join(ground, &reach, &recur, &tour, legs)?;
     // The order and the places above improve each other from the tour's
     // places, and can settle in a worse order than one found from each
     // visit's place nearest the prefix's end: that order, shortest by the
@@ -781,16 +779,8 @@ fn lasso(
             best = Some((length, order, placed.clone()));
         }
         if let Some((_, order, placed)) = best.filter(|b| b.1 != tour) {
-            witness.alternative = join(
-                complex,
-                start,
-                start_cell,
-                &reach,
-                &placed,
-                &order,
-                HashMap::new(),
-            )
-            .map(Box::new);
+            witness.alternative =
+                join(ground, &reach, &placed, &order, HashMap::new()).map(Box::new);
         }
     }
     Some(witness)
@@ -800,14 +790,18 @@ fn lasso(
 /// recurring visits in the order of `tour`, its legs routed (`legs` holds
 /// those routed already).
 fn join(
-    complex: &CellComplex,
-    start: &[f64],
-    start_cell: usize,
+    ground: &Ground,
     reach: &[Station],
     recur: &[Station],
     tour: &[usize],
     mut legs: Legs,
 ) -> Option<Witness> {
+    let Ground {
+        complex,
+        start,
+        start_cell,
+        ..
+    } = *ground;
     let mut leg_to = |from: (usize, &[f64]), k: usize| route(complex, &mut legs, recur, from, k);
     let mut prefix = vec![point_cell(start)];
     let mut visits = Vec::new();

@@ -228,9 +228,7 @@ pub(super) fn leg_length(from: &[f64], steps: &[Cell]) -> f64 {
                 None => before.to_vec(),
             };
             let b = boxes[i];
-            let moved: Vec<f64> = (0..aim.len())
-                .map(|j| aim[j].clamp(b.lo[j], b.hi[j]))
-                .collect();
+            let moved = clamped(&aim, b);
             // Kept only where the path gets no longer, so it never does.
             let cost = |p: &[f64]| {
                 max_axis_distance(before, p)
