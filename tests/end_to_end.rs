@@ -333,3 +333,26 @@ fn thin_doors_synthesize_and_verify() {
     assert!(matches!(run.verdict, Realizability::Realizable(_)));
     assert!(run.verified(), "{:?}", run.failure);
 }
+
+/// mc-small 041 (first order, eight goals). Its motion once saw every goal
+/// 20.9 to 23.9 s after the hold (18.9 s given four times the search
+/// budget): the polyline its time shares came from counted the legs after
+/// the last visit as much as those before, and the shares rounded per axis
+/// found no motion at full speed. At full speed along the polyline that
+/// comes first to the last visit it takes 18.3 s. Timed from the end of the
+/// hold, which a slow build makes longer.
+#[test]
+fn a_first_order_run_goes_to_its_last_visit_at_full_speed() {
+    let path = common::data().join("worlds/mc-small-041.json");
+    let p = spec::from_json(
+        path.to_str().unwrap(),
+        &std::fs::read_to_string(&path).unwrap(),
+    )
+    .unwrap();
+    let run = synthesize(&p, &SynthOptions::default());
+    assert!(run.verified(), "{:?}", run.failure);
+    assert_eq!(run.motion, Some(MotionKind::Corridor));
+    let dt = p.period.expect("the instance has a period");
+    let seen = run.check.unwrap().all_visited_at[0] - run.hold_steps as f64 * dt;
+    assert!(seen < 18.6, "every goal seen {seen} s after the hold");
+}

@@ -2,9 +2,11 @@
 //! program solved by Clarabel:
 //!
 //! ```text
-//! minimise  sum_k t_k
+//! minimise  sum_k c_k t_k
 //! subject to  ||w_{k+1} - w_k|| <= t_k,   lo_k <= w_k <= hi_k
 //! ```
+//!
+//! with weights `c_k` that are 1 unless the caller counts some legs less.
 
 use crate::sparse::{csc, solve};
 use clarabel::algebra::CscMatrix;
@@ -24,15 +26,17 @@ pub(crate) enum Norm {
 /// Waypoints, one per box, for the shortest polyline; `None` unless Clarabel
 /// reports `Solved` (an almost-solved answer is not trusted).
 pub(crate) fn shortest_path(boxes: &[BoxRegion], max_iter: u32) -> Option<Vec<Vec<f64>>> {
-    shortest_path_in(boxes, Norm::Euclidean, None, max_iter)
+    shortest_path_in(boxes, Norm::Euclidean, None, &|_| 1.0, max_iter)
 }
 
-/// [`shortest_path`] with the length measured in `norm`, and the last
-/// waypoint equal to waypoint `closed_at` when given (a closed cycle).
+/// [`shortest_path`] with the length measured in `norm`, the last waypoint
+/// equal to waypoint `closed_at` when given (a closed cycle), and leg `k`
+/// (from waypoint `k` to `k + 1`) counted `weight(k)` times.
 pub(crate) fn shortest_path_in(
     boxes: &[BoxRegion],
     norm: Norm,
     closed_at: Option<usize>,
+    weight: &dyn Fn(usize) -> f64,
     max_iter: u32,
 ) -> Option<Vec<Vec<f64>>> {
     let n = boxes.len();
@@ -123,7 +127,7 @@ pub(crate) fn shortest_path_in(
     let p = CscMatrix::<f64>::zeros((vars, vars));
     let mut q = vec![0.0; vars];
     for k in 0..n - 1 {
-        q[t(k)] = 1.0;
+        q[t(k)] = weight(k);
     }
     let x = solve(&p, &q, &a, &b, &cones, max_iter)?;
     Some(

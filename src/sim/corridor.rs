@@ -492,12 +492,23 @@ const MAX_PLANNED_SAMPLES: usize = 20_000;
 /// The most time, in seconds, the search spends however long the motion.
 const MAX_BUDGET: f64 = 1.0;
 
-/// Highest order whose stages after the first cycle's last visit are given
-/// time to spare (a first-order chain arrives at speed and stops at once,
-/// so it needs none). Above it the search runs out of budget on the larger
-/// programs before it gains from the spare time (scale-order r = 7 to 12:
-/// 9 of 12 instances slower with it).
+/// Highest order whose stages after the first cycle's last visit are
+/// shortened last and given time to spare. Above it the search runs out of
+/// budget on the larger programs before it gains from the spare time
+/// (scale-order r = 7 to 12: 9 of 12 instances slower with it). A
+/// first-order chain needs no time to brake, but the polyline its shares
+/// come from does not see where the cycle's first sample lies (its stage's
+/// arrival, not its exit): without the spare, mc-small 041's alternative
+/// lasso found no motion at scale 1, and at 1.5 one that saw its goals
+/// 27.7 s in (18.2 s with the spare).
 const SPARE_MAX_ORDER: usize = 6;
+
+/// How much a leg after the first cycle's last visit counts, against one
+/// before it, in the polyline the time shares of a first-order chain come
+/// from. (At higher orders the shares are rest-to-rest moves along it, and
+/// counting late legs less made 5 of 54 runs of mc-small and dense slower by
+/// more than 3%, 3 faster.)
+const LATE_LEG_WEIGHT: f64 = 0.01;
 
 /// Bisection steps on the time scale.
 const BISECTION_STEPS: usize = 7;
@@ -523,8 +534,17 @@ pub(super) fn corridor_reference(
     if bound.is_nan() || bound <= 0.0 {
         return None;
     }
+    // The legs (one per stage after the start's) from `late` on come after
+    // the first cycle's last visit and do not delay it.
+    let late = if chain.order <= SPARE_MAX_ORDER {
+        corridor.all_visited.max(1) - 1
+    } else {
+        stages.len() - 1
+    };
     // Time shares from a polyline through the stages' exits, the shortest
-    // one: at full speed along it (r = 1), or at rest at every corner.
+    // one: at full speed along it (r = 1), or at rest at every corner. At
+    // r = 1 its length is the time, and the legs after the first cycle's
+    // last visit count less: the first cycle comes first.
     let mut exits: Vec<BoxRegion> = stages.iter().map(|s| s.exit.clone()).collect();
     exits[0] = BoxRegion::new(chain.init[..d].to_vec(), chain.init[..d].to_vec());
     let last = stages.len() - 1;
@@ -533,6 +553,10 @@ pub(super) fn corridor_reference(
         &exits,
         crate::plan::Norm::Max,
         Some(cycle_start),
+        &|k| match (k < late, chain.order) {
+            (false, 1) => LATE_LEG_WEIGHT,
+            _ => 1.0,
+        },
         SOLVER_ITERATIONS,
     )?;
     let legs: Vec<f64> = corners
@@ -575,19 +599,13 @@ pub(super) fn corridor_reference(
             }
         }
     }
-    // The stages after the first cycle's last visit do not delay it: they
-    // start with time to spare (to brake and turn after arriving at speed)
-    // and are shortened only once the others are.
-    let late = if (2..=SPARE_MAX_ORDER).contains(&chain.order) {
-        corridor.all_visited.max(1) - 1
-    } else {
-        legs.len()
-    };
     // The search's time is spent holding the chain at rest, so a long
     // motion is worth more of it: up to a share of the motion's own time
     // (without the spare).
     let planned = whole.iter().sum::<f64>() * chain.dt;
     let rest_to_rest = per_leg.clone();
+    // The late stages start with time to spare (to brake and turn after
+    // arriving at speed), and are shortened only once the others are.
     for weights in [&mut whole, &mut per_leg] {
         for (w, stage) in weights.iter_mut().zip(&stages[1..]).skip(late) {
             let b = &stage.inner;
@@ -616,7 +634,14 @@ pub(super) fn corridor_reference(
         std::time::Duration::from_secs_f64((chain.budget_share * planned).clamp(0.0, MAX_BUDGET));
     let deadline = chain.deadline.max(began + worth);
     let mut found: Option<(Vec<usize>, usize)> = None;
-    for weights in [whole, per_leg] {
+    // At r = 1 a leg at full speed takes its length and no more: `whole`,
+    // rounded where each axis's run passes a corner, gives some legs fewer
+    // steps than that (dense 098: infeasible at scale 1, and the first
+    // feasible scale half as slow again), so only `per_leg` is searched.
+    for weights in [whole, per_leg]
+        .into_iter()
+        .skip(usize::from(chain.order == 1))
+    {
         if found.is_some() && std::time::Instant::now() > deadline {
             break;
         }

@@ -699,10 +699,13 @@ pub const CORRIDOR_BUDGET: SearchBudget = SearchBudget {
     share: 0.02,
 };
 
-/// The share of the search budget a first-order chain's search gets: it
-/// stops at once, so its first motion is close to its best, and the hold
-/// costs more than the search saves.
-const FIRST_ORDER_BUDGET_SHARE: f64 = 0.25;
+/// The share of the search budget a first-order chain's search gets: its
+/// first motion, at full speed along the shortest polyline through the
+/// stages, is its best but for rounding, and the hold costs more than the
+/// search saves (a twentieth of the budget against a quarter, on the 41
+/// first-order runs of mc-small and dense: none faster or slower by more
+/// than 3%, geometric mean 0.995).
+const FIRST_ORDER_BUDGET_SHARE: f64 = 0.05;
 
 /// The share of the search budget the alternative lasso's search gets: it
 /// only has to show when the alternative is much faster, and all of it
