@@ -20,7 +20,7 @@
 
 #![allow(non_snake_case)]
 
-use crate::sparse::{csc, solve};
+use crate::sparse::{csc, solve, Accuracy};
 use clarabel::solver::SupportedConeT;
 use nalgebra::{DMatrix, DVector};
 
@@ -512,6 +512,13 @@ const LATE_LEG_WEIGHT: f64 = 0.01;
 
 /// Bisection steps on the time scale.
 const BISECTION_STEPS: usize = 7;
+
+/// Highest order whose programs are solved loosely (see [`Accuracy::Loose`]),
+/// so that the search does more in its budget: on the 64 runs of orders 2
+/// to 6 in mc-small, dense and scale-order, 8 faster by more than 3% and
+/// none slower (geometric mean 0.986). Above it the cycle's closure needs
+/// the full accuracy (scale-order r11-s2 and r12-s2 fell back to blending).
+const LOOSE_MAX_ORDER: usize = 6;
 
 /// Solver iterations per program.
 const SOLVER_ITERATIONS: u32 = 60;
@@ -1117,6 +1124,11 @@ fn solve_all(
             u_hi: chain.input.hi[j],
             state_bounds: &blocking.state_bounds,
             cycle_first,
+            accuracy: if r <= LOOSE_MAX_ORDER {
+                Accuracy::Loose
+            } else {
+                Accuracy::Full
+            },
         }
         .solve()
     };
@@ -1258,6 +1270,7 @@ struct AxisProgram<'a> {
     u_hi: f64,
     state_bounds: &'a [f64],
     cycle_first: usize,
+    accuracy: Accuracy,
 }
 
 impl AxisProgram<'_> {
@@ -1342,7 +1355,7 @@ impl AxisProgram<'_> {
         let mut p_triplets: Vec<(usize, usize, f64)> = (0..n).map(|k| (k, k, 1e-2)).collect();
         let p = csc(vars, vars, &mut p_triplets);
         let q = vec![0.0; vars];
-        let mut x = solve(&p, &q, &a, &b, &cones, SOLVER_ITERATIONS)?;
+        let mut x = solve(&p, &q, &a, &b, &cones, SOLVER_ITERATIONS, self.accuracy)?;
         x.truncate(n);
         Some(x)
     }
