@@ -74,7 +74,8 @@ struct Label {
     cost: f64,
     /// The passage crossed into the cell, by (cell left, passage ordinal).
     key: Option<(usize, usize)>,
-    parent: Option<(usize, Cell)>,
+    /// The label of the cell left.
+    parent: Option<usize>,
 }
 
 /// The cells and portal pieces from cell `from` (at point `from_point`) to
@@ -99,7 +100,10 @@ pub(super) fn leg(
         key: None,
         parent: None,
     }];
-    let mut best: HashMap<(usize, usize), usize> = HashMap::new();
+    // Per cell left, per passage ordinal, the label of the shortest way
+    // through it so far (`usize::MAX`: none): one look-up per cell left,
+    // not one per passage.
+    let mut best: HashMap<usize, Vec<usize>> = HashMap::new();
     let mut open = BinaryHeap::from([Entry {
         estimate: remaining(from_point),
         label: 0,
@@ -107,7 +111,10 @@ pub(super) fn leg(
     let mut arrived = None;
     while let Some(Entry { label, .. }) = open.pop() {
         let Label { cell, cost, .. } = labels[label];
-        if labels[label].key.is_some_and(|key| best[&key] != label) {
+        if labels[label]
+            .key
+            .is_some_and(|(left, k)| best[&left][k] != label)
+        {
             continue; // superseded by a shorter way through its passage
         }
         if cell == to.cell {
@@ -115,15 +122,18 @@ pub(super) fn leg(
             arrived = Some(label);
             break;
         }
-        for (k, portal) in complex.portals(cell).iter().enumerate() {
+        let portals = complex.portals(cell);
+        let through = best
+            .entry(cell)
+            .or_insert_with(|| vec![usize::MAX; portals.len()]);
+        for (k, portal) in portals.iter().enumerate() {
             let point = clamped(&labels[label].point, &portal.piece);
             let next = cost + way(&labels[label].point, &point);
-            let key = (cell, k);
-            if best.get(&key).is_some_and(|&b| labels[b].cost <= next) {
+            if through[k] != usize::MAX && labels[through[k]].cost <= next {
                 continue;
             }
             let estimate = next + remaining(&point);
-            best.insert(key, labels.len());
+            through[k] = labels.len();
             open.push(Entry {
                 estimate,
                 label: labels.len(),
@@ -132,15 +142,15 @@ pub(super) fn leg(
                 cell: portal.to,
                 point,
                 cost: next,
-                key: Some(key),
-                parent: Some((label, portal.piece.clone())),
+                key: Some((cell, k)),
+                parent: Some(label),
             });
         }
     }
     let mut at = arrived?;
     let mut steps = vec![to.visit.clone(), complex.cells[to.cell].cell.clone()];
-    while let Some((previous, piece)) = labels[at].parent.clone() {
-        steps.push(piece);
+    while let (Some(previous), Some((left, k))) = (labels[at].parent, labels[at].key) {
+        steps.push(complex.portals(left)[k].piece.clone());
         steps.push(complex.cells[labels[previous].cell].cell.clone());
         at = previous;
     }
@@ -324,9 +334,10 @@ const DETOUR_PAIRS: usize = 1024;
 /// which order go together is chosen at once, so a visit may be made where
 /// it suits the path rather than where it suits a tour. A way from one
 /// place (`None`: the origin) to another costs its straight length plus
-/// `detour(from, point, to)`, asked once per pair of places from the point
-/// of `from` nearest the origin (up to [`DETOUR_PAIRS`] pairs; beyond, none):
-/// how much longer than straight the way round obstacles is. Returns the
+/// `detour(from, point, to)`, asked at most once per pair of places, from
+/// the point of `from` nearest the origin, and only for the ways the best
+/// path may take (with up to [`DETOUR_PAIRS`] pairs; beyond, none): how much
+/// longer than straight the way round obstacles is. Returns the
 /// order and, per visit, the place and point chosen; `None` beyond
 /// [`EXACT_PATH_POINTS`] visits.
 ///
@@ -352,52 +363,92 @@ pub(super) fn touching_open_path(
     let m = nodes.len();
     let asks = m * (m + 1) <= DETOUR_PAIRS;
     let mut detour = |from: Option<&Station>, to: &Station| -> f64 {
-        if !asks {
-            return 0.0;
-        }
         let point = from.map_or(origin.to_vec(), |f| clamped(origin, &f.visit));
         detour(from, &point, to).max(0.0)
     };
-    let from_origin: Vec<f64> = nodes.iter().map(|&(_, s)| detour(None, s)).collect();
-    let between: Vec<Vec<f64>> = nodes
+    // Detours are asked for as the program's best path needs them: it runs
+    // with those known (the others taken as none, a lower bound), and asks
+    // for the unknown ones on its best path; once every way on that path is
+    // known, no path is shorter with all of them known. Once the rounds
+    // have done TOUCHING_WORK in all, the rest are asked for at once.
+    let mut from_origin: Vec<Option<f64>> = vec![if asks { None } else { Some(0.0) }; m];
+    let mut between: Vec<Vec<Option<f64>>> = nodes
         .iter()
-        .map(|&(k, a)| {
+        .map(|&(k, _)| {
             nodes
                 .iter()
-                .map(|&(l, b)| if k == l { 0.0 } else { detour(Some(a), b) })
+                .map(|&(l, _)| (k == l || !asks).then_some(0.0))
                 .collect()
         })
         .collect();
     let full = (1usize << n) - 1;
     let state = |set: usize, node: usize| set * m + node;
-    let mut cost = vec![f64::INFINITY; (full + 1) * m];
-    let mut point: Vec<Vec<f64>> = vec![Vec::new(); (full + 1) * m];
-    let mut parent = vec![usize::MAX; (full + 1) * m];
-    for (i, (k, station)) in nodes.iter().enumerate() {
-        cost[state(1 << k, i)] = gap(origin, &station.visit) + from_origin[i];
-        point[state(1 << k, i)] = clamped(origin, &station.visit);
-    }
-    for set in 1..=full {
-        for (i, &(k, _)) in nodes.iter().enumerate() {
-            let here = state(set, i);
-            if set >> k & 1 == 0 || !cost[here].is_finite() {
-                continue;
-            }
-            for (j, &(l, next)) in nodes.iter().enumerate() {
-                if set >> l & 1 == 1 {
-                    continue;
-                }
-                let through = cost[here] + gap(&point[here], &next.visit) + between[i][j];
-                let there = state(set | 1 << l, j);
-                if through < cost[there] {
-                    cost[there] = through;
-                    point[there] = clamped(&point[here], &next.visit);
-                    parent[there] = here;
+    let round_work = (full + 1) * m * m;
+    let mut work = 0;
+    let (point, parent, last) = loop {
+        work += round_work;
+        if work > TOUCHING_WORK {
+            for (i, &(_, a)) in nodes.iter().enumerate() {
+                from_origin[i].get_or_insert_with(|| detour(None, a));
+                for (j, &(_, b)) in nodes.iter().enumerate() {
+                    between[i][j].get_or_insert_with(|| detour(Some(a), b));
                 }
             }
         }
-    }
-    let last = (0..m).min_by(|&a, &b| cost[state(full, a)].total_cmp(&cost[state(full, b)]))?;
+        let mut cost = vec![f64::INFINITY; (full + 1) * m];
+        let mut point: Vec<Vec<f64>> = vec![Vec::new(); (full + 1) * m];
+        let mut parent = vec![usize::MAX; (full + 1) * m];
+        for (i, (k, station)) in nodes.iter().enumerate() {
+            cost[state(1 << k, i)] = gap(origin, &station.visit) + from_origin[i].unwrap_or(0.0);
+            point[state(1 << k, i)] = clamped(origin, &station.visit);
+        }
+        for set in 1..=full {
+            for (i, &(k, _)) in nodes.iter().enumerate() {
+                let here = state(set, i);
+                if set >> k & 1 == 0 || !cost[here].is_finite() {
+                    continue;
+                }
+                for (j, &(l, next)) in nodes.iter().enumerate() {
+                    if set >> l & 1 == 1 {
+                        continue;
+                    }
+                    let through =
+                        cost[here] + gap(&point[here], &next.visit) + between[i][j].unwrap_or(0.0);
+                    let there = state(set | 1 << l, j);
+                    if through < cost[there] {
+                        cost[there] = through;
+                        point[there] = clamped(&point[here], &next.visit);
+                        parent[there] = here;
+                    }
+                }
+            }
+        }
+        // The best path's ways whose detours are not known yet.
+        let last = (0..m).min_by(|&a, &b| cost[state(full, a)].total_cmp(&cost[state(full, b)]))?;
+        let mut unknown = false;
+        let mut at = state(full, last);
+        loop {
+            let i = at % m;
+            let before = parent[at];
+            let known = if before == usize::MAX {
+                &mut from_origin[i]
+            } else {
+                &mut between[before % m][i]
+            };
+            if known.is_none() {
+                let from = (before != usize::MAX).then(|| nodes[before % m].1);
+                *known = Some(detour(from, nodes[i].1));
+                unknown = true;
+            }
+            if before == usize::MAX {
+                break;
+            }
+            at = before;
+        }
+        if !unknown {
+            break (point, parent, last);
+        }
+    };
     let mut chosen: Vec<Option<Station>> = vec![None; n];
     let mut order = Vec::with_capacity(n);
     let mut at = state(full, last);
@@ -498,23 +549,32 @@ mod tests {
             prop_assert!(length >= straight - 1e-9, "{length} < {straight}");
         }
 
+        /// Where no straight way meets an obstacle, detours are asked only
+        /// for the ways of the best path: one per visit (all pairs of
+        /// places were asked before).
+        #[test]
+        fn detours_are_asked_only_for_the_ways_of_the_best_path(
+            (origin, places) in point_visits(),
+        ) {
+            let mut asked = 0;
+            let (_, chosen) =
+                touching_open_path(&origin, &places, &mut |_, _, _| {
+                    asked += 1;
+                    0.0
+                })
+                .expect("few visits");
+            prop_assert_eq!(asked, places.len());
+            prop_assert_eq!(chosen.len(), places.len());
+        }
+
         /// With every place a point, where a place is entered does not
         /// depend on the way there, and the program is exact: no order of
         /// the visits and choice of their places is shorter, detours
         /// included.
         #[test]
         fn touching_points_is_the_shortest_of_all_orders_and_places(
-            origin in prop::collection::vec(-10i32..=10, 2),
-            visits in prop::collection::vec(
-                prop::collection::vec(prop::collection::vec(-10i32..=10, 2), 1..4),
-                1..5,
-            ),
+            (origin, places) in point_visits(),
         ) {
-            let origin: Vec<f64> = origin.into_iter().map(f64::from).collect();
-            let places: Vec<Vec<Station>> = visits
-                .iter()
-                .map(|points| points.iter().map(|p| point_station(p, p)).collect())
-                .collect();
             let (order, chosen) =
                 touching_open_path(&origin, &places, &mut |from, _, to| detour(from, to))
                     .expect("few visits");
@@ -566,6 +626,23 @@ mod tests {
 
     /// A station whose place is the box from `lo` to `hi`; its cell number
     /// names the place.
+    /// An origin and up to four visits of up to three places each, every
+    /// place an integer point.
+    fn point_visits() -> impl Strategy<Value = (Vec<f64>, Vec<Vec<Station>>)> {
+        let point = || prop::collection::vec(-10i32..=10, 2);
+        (
+            point(),
+            prop::collection::vec(prop::collection::vec(point(), 1..4), 1..5),
+        )
+            .prop_map(|(origin, visits)| {
+                let places = visits
+                    .iter()
+                    .map(|points| points.iter().map(|p| point_station(p, p)).collect())
+                    .collect();
+                (origin.into_iter().map(f64::from).collect(), places)
+            })
+    }
+
     fn point_station(lo: &[i32], hi: &[i32]) -> Station {
         thread_local!(static NEXT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) });
         let visit = Cell {
