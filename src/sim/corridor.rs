@@ -1133,22 +1133,23 @@ fn solve_all(
         .solve()
     };
     // The axes are independent programs: solved side by side, unless a pool
-    // of jobs (a campaign) already keeps the cores busy.
-    let per_axis: Vec<Option<Vec<f64>>> = if rayon::current_thread_index().is_some() {
-        (0..d).map(solve_axis).collect()
+    // of jobs (a campaign) already keeps the cores busy; then the first axis
+    // that finds no motion ends the assignment's solve.
+    let per_axis: Vec<Vec<f64>> = if rayon::current_thread_index().is_some() {
+        (0..d).map(solve_axis).collect::<Option<_>>()?
     } else {
         std::thread::scope(|scope| {
             let others: Vec<_> = (1..d).map(|j| scope.spawn(move || solve_axis(j))).collect();
             let first = solve_axis(0);
             std::iter::once(first)
                 .chain(others.into_iter().map(|h| h.join().ok().flatten()))
-                .collect()
-        })
+                .collect::<Option<_>>()
+        })?
     };
     let mut inputs = vec![vec![0.0; d]; steps];
     for (j, u) in per_axis.into_iter().enumerate() {
         let mut at = 0;
-        for (v, &(_, m)) in u?.into_iter().zip(&blocks) {
+        for (v, &(_, m)) in u.into_iter().zip(&blocks) {
             let v = v.clamp(chain.input.lo[j], chain.input.hi[j]);
             for step in &mut inputs[at..at + m] {
                 step[j] = v;
