@@ -319,16 +319,18 @@ fn a_requested_clearance_is_kept_and_reported() {
     assert!(kept > plain && kept > 0.1, "plain {plain}, kept {kept}");
 }
 
+/// A world of tests/data/worlds, a spec file or a JSON instance.
+fn world(name: &str) -> Problem {
+    let path = common::data().join("worlds").join(name);
+    let src = std::fs::read_to_string(&path).unwrap();
+    spec::parse_any(name, &src, spec::detect_format(&path, &src)).unwrap()
+}
+
 /// Doors 1e-3 wide in a 2x3 maze: the answer is realizable and the run
 /// through the doors verifies.
 #[test]
 fn thin_doors_synthesize_and_verify() {
-    let path = common::data().join("worlds/maze-thin-doors.spec");
-    let p = spec::parse(
-        path.to_str().unwrap(),
-        &std::fs::read_to_string(&path).unwrap(),
-    )
-    .unwrap();
+    let p = world("maze-thin-doors.spec");
     let run = synthesize(&p, &SynthOptions::default());
     assert!(matches!(run.verdict, Realizability::Realizable(_)));
     assert!(run.verified(), "{:?}", run.failure);
@@ -343,12 +345,7 @@ fn thin_doors_synthesize_and_verify() {
 /// hold, which a slow build makes longer.
 #[test]
 fn a_first_order_run_goes_to_its_last_visit_at_full_speed() {
-    let path = common::data().join("worlds/mc-small-041.json");
-    let p = spec::from_json(
-        path.to_str().unwrap(),
-        &std::fs::read_to_string(&path).unwrap(),
-    )
-    .unwrap();
+    let p = world("mc-small-041.json");
     let run = synthesize(&p, &SynthOptions::default());
     assert!(run.verified(), "{:?}", run.failure);
     assert_eq!(run.motion, Some(MotionKind::Corridor));

@@ -506,8 +506,8 @@ const SPARE_MAX_ORDER: usize = 6;
 /// How much a leg after the first cycle's last visit counts, against one
 /// before it, in the polyline the time shares of a first-order chain come
 /// from. (At higher orders the shares are rest-to-rest moves along it, and
-/// counting late legs less made 5 of 54 runs of mc-small and dense slower by
-/// more than 3%, 3 faster.)
+/// counting late legs a tenth made 5 of 54 runs of mc-small and dense
+/// slower by more than 3%, 3 faster.)
 const LATE_LEG_WEIGHT: f64 = 0.01;
 
 /// Bisection steps on the time scale.
@@ -643,8 +643,8 @@ pub(super) fn corridor_reference(
     let mut found: Option<(Vec<usize>, usize)> = None;
     // At r = 1 a leg at full speed takes its length and no more: `whole`,
     // rounded where each axis's run passes a corner, gives some legs fewer
-    // steps than that (dense 098: infeasible at scale 1, and the first
-    // feasible scale half as slow again), so only `per_leg` is searched.
+    // steps than that (dense 098: no motion at scale 1, the first at 1.5),
+    // so only `per_leg` is searched.
     for weights in [whole, per_leg]
         .into_iter()
         .skip(usize::from(chain.order == 1))
