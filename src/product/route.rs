@@ -385,7 +385,7 @@ pub(super) fn touching_open_path(
     let state = |set: usize, node: usize| set * m + node;
     let round_work = (full + 1) * m * m;
     let mut work = 0;
-    let (point, parent, last) = loop {
+    let (point, path) = loop {
         work += round_work;
         if work > TOUCHING_WORK {
             for (i, &(_, a)) in nodes.iter().enumerate() {
@@ -423,48 +423,40 @@ pub(super) fn touching_open_path(
                 }
             }
         }
-        // The best path's ways whose detours are not known yet.
+        // The best path's states, from the origin's on, and its ways whose
+        // detours are not known yet.
         let last = (0..m).min_by(|&a, &b| cost[state(full, a)].total_cmp(&cost[state(full, b)]))?;
+        let mut path: Vec<usize> = std::iter::successors(Some(state(full, last)), |&at| {
+            (parent[at] != usize::MAX).then_some(parent[at])
+        })
+        .collect();
+        path.reverse();
         let mut unknown = false;
-        let mut at = state(full, last);
-        loop {
-            let i = at % m;
-            let before = parent[at];
-            let known = if before == usize::MAX {
-                &mut from_origin[i]
-            } else {
-                &mut between[before % m][i]
+        for (w, &at) in path.iter().enumerate() {
+            let before = w.checked_sub(1).map(|v| path[v] % m);
+            let known = match before {
+                None => &mut from_origin[at % m],
+                Some(b) => &mut between[b][at % m],
             };
             if known.is_none() {
-                let from = (before != usize::MAX).then(|| nodes[before % m].1);
-                *known = Some(detour(from, nodes[i].1));
+                *known = Some(detour(before.map(|b| nodes[b].1), nodes[at % m].1));
                 unknown = true;
             }
-            if before == usize::MAX {
-                break;
-            }
-            at = before;
         }
         if !unknown {
-            break (point, parent, last);
+            break (point, path);
         }
     };
     let mut chosen: Vec<Option<Station>> = vec![None; n];
     let mut order = Vec::with_capacity(n);
-    let mut at = state(full, last);
-    loop {
+    for at in path {
         let (k, station) = nodes[at % m];
         order.push(k);
         chosen[k] = Some(Station {
             point: point[at].clone(),
             ..station.clone()
         });
-        if parent[at] == usize::MAX {
-            break;
-        }
-        at = parent[at];
     }
-    order.reverse();
     let chosen = chosen.into_iter().collect::<Option<Vec<Station>>>()?;
     Some((order, chosen))
 }
@@ -624,8 +616,6 @@ mod tests {
         }
     }
 
-    /// A station whose place is the box from `lo` to `hi`; its cell number
-    /// names the place.
     /// An origin and up to four visits of up to three places each, every
     /// place an integer point.
     fn point_visits() -> impl Strategy<Value = (Vec<f64>, Vec<Vec<Station>>)> {
@@ -643,6 +633,8 @@ mod tests {
             })
     }
 
+    /// A station whose place is the box from `lo` to `hi`; its cell number
+    /// names the place.
     fn point_station(lo: &[i32], hi: &[i32]) -> Station {
         thread_local!(static NEXT: std::cell::Cell<usize> = const { std::cell::Cell::new(0) });
         let visit = Cell {
