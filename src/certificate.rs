@@ -41,6 +41,12 @@ pub struct Witness {
     /// depends on the motion. Not part of the evidence.
     #[serde(skip)]
     pub alternative: Option<Box<Witness>>,
+    /// This lasso with its legs crossing their passages towards their
+    /// visits, when that differs: no longer by the largest-axis distance,
+    /// the time of a first-order chain, for which synthesis runs it when it
+    /// sees every goal sooner. Not part of the evidence.
+    #[serde(skip)]
+    pub crossing_toward: Option<Box<Witness>>,
 }
 
 impl Witness {
@@ -54,6 +60,7 @@ impl Witness {
             plane: None,
             polyline: None,
             alternative: None,
+            crossing_toward: None,
         }
     }
 

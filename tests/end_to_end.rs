@@ -353,3 +353,19 @@ fn a_first_order_run_goes_to_its_last_visit_at_full_speed() {
     let seen = run.check.unwrap().all_visited_at[0] - run.hold_steps as f64 * dt;
     assert!(seen < 18.6, "every goal seen {seen} s after the hold");
 }
+
+/// mc-small 095 (first order, six goals). Its legs, crossing each passage
+/// at the point nearest where they entered the cell before, moved one axis
+/// at a time through runs of thin cells, and it saw every goal 26.3 s after
+/// the hold. The same lasso with its legs crossing towards their visits
+/// moves diagonally, at no extra length, and sees them all 24.0 s after it.
+#[test]
+fn a_first_order_run_takes_the_lasso_crossing_towards_its_visits_when_sooner() {
+    let p = world("mc-small-095.json");
+    let run = synthesize(&p, &SynthOptions::default());
+    assert!(run.verified(), "{:?}", run.failure);
+    assert_eq!(run.motion, Some(MotionKind::Corridor));
+    let dt = p.period.expect("the instance has a period");
+    let seen = run.check.unwrap().all_visited_at[0] - run.hold_steps as f64 * dt;
+    assert!(seen < 25.0, "every goal seen {seen} s after the hold");
+}

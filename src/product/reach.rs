@@ -4,7 +4,7 @@ use std::collections::{HashMap, VecDeque};
 
 use super::route::{
     clamped, leg, leg_length, nearest_neighbour, shortest_open_path, touching_open_path, two_opt,
-    Station, EXACT_PATH_POINTS,
+    Crossing, Station, EXACT_PATH_POINTS,
 };
 use super::{DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness};
 use crate::abstraction::{
@@ -513,9 +513,22 @@ fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> (f64
         .expect("every visit has a place")
 }
 
-/// Routed legs by where they start (a cell and a point of it) and end (a
-/// visit's cell and visit box), as bits.
-type Legs = HashMap<Vec<u64>, Option<Vec<Cell>>>;
+/// Legs routed crossing passages as `crossing` says, by where they start
+/// (a cell and a point of it) and end (a visit's cell and visit box), as
+/// bits.
+struct Legs {
+    crossing: Crossing,
+    routed: HashMap<Vec<u64>, Option<Vec<Cell>>>,
+}
+
+impl Legs {
+    fn new(crossing: Crossing) -> Legs {
+        Legs {
+            crossing,
+            routed: HashMap::new(),
+        }
+    }
+}
 
 /// The leg from `from` (a cell and a point of it) to recurring visit `k`,
 /// routed once.
@@ -537,8 +550,10 @@ fn route(
                 .map(|x| x.to_bits()),
         )
         .collect();
-    legs.entry(key)
-        .or_insert_with(|| leg(complex, from.0, from.1, to))
+    let crossing = legs.crossing;
+    legs.routed
+        .entry(key)
+        .or_insert_with(|| leg(complex, from.0, from.1, to, crossing))
         .clone()
 }
 
@@ -720,7 +735,7 @@ fn lasso(
     place_along(&tour, &last_reach, &recur_places, &mut recur);
     // Legs to recurring visits, each routed once for the places they have.
     let from_cell = reach.last().map_or(start_cell, |s| s.cell);
-    let mut legs: Legs = HashMap::new();
+    let mut legs = Legs::new(Crossing::Nearest);
     // Every goal is first seen along the open path: order it exactly by
     // the lengths of the legs themselves (see `routed_open_path`), from the
     // tour and from the open path that chooses its places and order at
@@ -735,7 +750,7 @@ fn lasso(
                 return 0.0;
             }
             let cell = from.map_or(from_cell, |f| f.cell);
-            leg(complex, cell, point, to).map_or(f64::INFINITY, |steps| {
+            leg(complex, cell, point, to, Crossing::Nearest).map_or(f64::INFINITY, |steps| {
                 leg_length(point, &steps) - crate::geometry::max_axis_distance(point, &end)
             })
         };
@@ -748,6 +763,17 @@ fn lasso(
         (_, tour, recur) = best;
     }
     let mut witness = join(ground, &reach, &recur, &tour, legs)?;
+    // The same order through the same places, its legs crossing towards
+    // their visits.
+    witness.crossing_toward = join(
+        ground,
+        &reach,
+        &recur,
+        &tour,
+        Legs::new(Crossing::TowardVisit),
+    )
+    .filter(|t| t.prefix != witness.prefix || t.cycle != witness.cycle)
+    .map(Box::new);
     // The order and the places above improve each other from the tour's
     // places, and can settle in a worse order than one found from each
     // visit's place nearest the prefix's end: that order, shortest by the
@@ -779,8 +805,8 @@ fn lasso(
             best = Some((length, order, placed.clone()));
         }
         if let Some((_, order, placed)) = best.filter(|b| b.1 != tour) {
-            witness.alternative =
-                join(ground, &reach, &placed, &order, HashMap::new()).map(Box::new);
+            let legs = Legs::new(Crossing::Nearest);
+            witness.alternative = join(ground, &reach, &placed, &order, legs).map(Box::new);
         }
     }
     Some(witness)
@@ -788,7 +814,7 @@ fn lasso(
 
 /// The lasso from `start` through the reach visits, then around the
 /// recurring visits in the order of `tour`, its legs routed (`legs` holds
-/// those routed already).
+/// those routed already, and says how they cross passages).
 fn join(
     ground: &Ground,
     reach: &[Station],
@@ -802,12 +828,13 @@ fn join(
         start_cell,
         ..
     } = *ground;
+    let crossing = legs.crossing;
     let mut leg_to = |from: (usize, &[f64]), k: usize| route(complex, &mut legs, recur, from, k);
     let mut prefix = vec![point_cell(start)];
     let mut visits = Vec::new();
     let mut here = (start_cell, start);
     for s in reach {
-        prefix.extend(leg(complex, here.0, here.1, s)?);
+        prefix.extend(leg(complex, here.0, here.1, s, crossing)?);
         visits.push(prefix.len() - 1);
         here = (s.cell, &s.point);
     }

@@ -78,19 +78,35 @@ struct Label {
     parent: Option<usize>,
 }
 
+/// Where a leg crosses each passage, from the point where it entered the
+/// cell before.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Crossing {
+    /// At the passage's point nearest it.
+    Nearest,
+    /// As far towards the visit as the nearest point's largest-axis
+    /// distance allows: the way is no longer for it, and a diagonal through
+    /// a run of passages is not measured as a staircase, one axis at a time
+    /// (dense 069: 22.5 through cells above a wall, against 16.3 through the
+    /// gap beside it).
+    TowardVisit,
+}
+
 /// The cells and portal pieces from cell `from` (at point `from_point`) to
 /// `to.cell`, ending with the visit cell; `None` if `to` is not reachable.
 ///
-/// A* over passages: each passage is crossed at its point nearest the point
-/// where the way entered the cell before (a straight segment inside that
-/// convex cell), so a leg is measured along the way it can take, not through
-/// cells' centres, which in long cells sent legs the long way round. The
-/// heuristic, the distance to the visit, never overestimates.
+/// A* over passages: each passage is crossed at a point chosen by
+/// `crossing` from the point where the way entered the cell before (a
+/// straight segment inside that convex cell), so a leg is measured along the
+/// way it can take, not through cells' centres, which in long cells sent
+/// legs the long way round. The heuristic, the distance to the visit, never
+/// overestimates.
 pub(super) fn leg(
     complex: &CellComplex,
     from: usize,
     from_point: &[f64],
     to: &Station,
+    crossing: Crossing,
 ) -> Option<Vec<Cell>> {
     let remaining = |p: &[f64]| way(p, &clamped(p, &to.visit));
     let mut labels = vec![Label {
@@ -127,7 +143,7 @@ pub(super) fn leg(
             .entry(cell)
             .or_insert_with(|| vec![usize::MAX; portals.len()]);
         for (k, portal) in portals.iter().enumerate() {
-            let point = clamped(&labels[label].point, &portal.piece);
+            let point = crossed(&labels[label].point, &portal.piece, &to.visit, crossing);
             let next = cost + way(&labels[label].point, &point);
             if through[k] != usize::MAX && labels[through[k]].cost <= next {
                 continue;
@@ -215,6 +231,24 @@ pub(super) fn two_opt(
             }
         }
     }
+}
+
+/// Where a way at `here` crosses `piece`, as `crossing` says, towards `visit`.
+fn crossed(here: &[f64], piece: &Cell, visit: &Cell, crossing: Crossing) -> Vec<f64> {
+    let nearest = clamped(here, piece);
+    if crossing == Crossing::Nearest {
+        return nearest;
+    }
+    let step = max_axis_distance(here, &nearest);
+    let aim = clamped(here, visit);
+    (0..here.len())
+        .map(|j| {
+            // Never empty: the nearest point lies in both.
+            let lo = piece.lo[j].max(here[j] - step);
+            let hi = piece.hi[j].min(here[j] + step);
+            aim[j].clamp(lo.min(nearest[j]), hi.max(nearest[j]))
+        })
+        .collect()
 }
 
 /// The length of a leg from `from`: the largest-axis length of a path with
@@ -539,6 +573,36 @@ mod tests {
                 .fold(0.0, f64::max);
             prop_assert!(length <= through_centres + 1e-9, "{length} > {through_centres}");
             prop_assert!(length >= straight - 1e-9, "{length} < {straight}");
+        }
+
+        /// Crossing towards the visit lands in the passage, no farther (by
+        /// the largest-axis distance) than its nearest point, and on every
+        /// axis no farther from the visit.
+        #[test]
+        fn crossing_towards_the_visit_is_no_longer_and_no_farther_from_it(
+            here in prop::collection::vec(-10.0..10.0f64, 3),
+            piece in prop::collection::vec((-10.0..10.0f64, 0.0..4.0f64), 3),
+            visit in prop::collection::vec((-10.0..10.0f64, 0.0..4.0f64), 3),
+            flat in 0..4usize,
+        ) {
+            let cell = |sides: &[(f64, f64)]| Cell {
+                lo: sides.iter().map(|s| s.0).collect(),
+                hi: sides.iter().map(|s| s.0 + s.1).collect(),
+            };
+            let mut piece = cell(&piece);
+            if flat < 3 {
+                piece.hi[flat] = piece.lo[flat]; // a passage is often a face
+            }
+            let visit = cell(&visit);
+            let nearest = crossed(&here, &piece, &visit, Crossing::Nearest);
+            let toward = crossed(&here, &piece, &visit, Crossing::TowardVisit);
+            let aim = clamped(&here, &visit);
+            for j in 0..3 {
+                prop_assert!(piece.lo[j] <= toward[j] && toward[j] <= piece.hi[j]);
+                prop_assert!((toward[j] - aim[j]).abs() <= (nearest[j] - aim[j]).abs() + 1e-12);
+            }
+            let step = max_axis_distance(&here, &nearest);
+            prop_assert!(max_axis_distance(&here, &toward) <= step + 1e-12);
         }
 
         /// Where no straight way meets an obstacle, detours are asked only

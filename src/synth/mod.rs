@@ -351,16 +351,27 @@ fn synthesize_judged(
         (_, Some(lasso)) => crate::plan::polyline_plan(lasso, problem),
         _ => plan(witness, problem.start(), &obstacles, &options.plan),
     };
-    // The alternative lasso is only ever run through the corridor, and only
-    // when it plans.
-    let alternative = witness
+    // The alternative lassos are only ever run through the corridor, and
+    // only when they plan. The lasso crossing towards its visits only at
+    // first order: at higher orders its search held the chain longer than
+    // it saved (mc-small and dense, two runs each, first cycle after/before:
+    // geometric mean 1.009 over the 22 runs of order 2, 1.003 over the 32
+    // of order 3, 0.995 over the 41 of order 1).
+    let toward = witness
+        .crossing_toward
+        .as_deref()
+        .filter(|_| problem.order == 1);
+    let alternatives: Vec<(Witness, Polyline)> = witness
         .alternative
         .as_deref()
+        .into_iter()
+        .chain(toward)
         .filter(|_| options.motion == MotionKind::Corridor)
-        .and_then(|w| {
+        .filter_map(|w| {
             let polyline = plan(w, problem.start(), &obstacles, &options.plan).ok()?;
             Some((w.clone(), polyline))
-        });
+        })
+        .collect();
     timings.plan_ms = ms(started);
     // The limits hold past the decision too: a proven answer stands, but no
     // run is claimed once a limit is reached.
@@ -572,21 +583,25 @@ fn synthesize_judged(
         let tries = &all[first..];
         let mut attempted = Ok(None);
         for (k, moving) in tries.iter().enumerate() {
-            // Through the corridor, the witness's lasso and its alternative
-            // are both tried; the one that sees every goal sooner is run.
-            let other = alternative.as_ref().filter(|_| k == 0);
+            // Through the corridor, the witness's lasso and its alternatives
+            // are all tried; the one that sees every goal soonest is run.
+            let others = if k == 0 { &alternatives[..] } else { &[] };
             let candidates: Vec<(&Polyline, &Moving)> = std::iter::once((&polyline, moving))
-                .chain(other.map(|o| (&o.1, &alternative_moving)))
+                .chain(others.iter().map(|o| (&o.1, &alternative_moving)))
                 .collect();
             let mut attempts = attempt(&candidates, &mut run);
-            let theirs =
-                other.filter(|_| runs_instead(&attempts[1], &attempts[0], options.clearance));
-            if let Some((witness, other_polyline)) = theirs {
+            let mut chosen = 0;
+            for i in 1..attempts.len() {
+                if runs_instead(&attempts[i], &attempts[chosen], options.clearance) {
+                    chosen = i;
+                }
+            }
+            if let Some((witness, other_polyline)) = chosen.checked_sub(1).map(|i| &others[i]) {
                 run.verdict = Realizability::Realizable(witness.clone());
                 run.reason = reason(&run.verdict, problem);
                 polyline = other_polyline.clone();
             }
-            attempted = attempts.swap_remove(usize::from(theirs.is_some()));
+            attempted = attempts.swap_remove(chosen);
             if matches!(attempted, Ok(Some(_))) {
                 run.motion = Some(moving.kind());
             }
