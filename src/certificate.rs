@@ -42,9 +42,10 @@ pub struct Witness {
     #[serde(skip)]
     pub alternative: Option<Box<Witness>>,
     /// This lasso with its legs crossing their passages towards their
-    /// visits, when that differs: no longer by the largest-axis distance,
-    /// the time of a first-order chain, for which synthesis runs it when it
-    /// sees every goal sooner. Not part of the evidence.
+    /// visits, when that differs: no longer by the largest-axis distance
+    /// (the time of a first-order chain), but through other cells, which a
+    /// chain of higher order may pass faster or slower. Synthesis runs it
+    /// when it sees every goal sooner. Not part of the evidence.
     #[serde(skip)]
     pub crossing_toward: Option<Box<Witness>>,
 }

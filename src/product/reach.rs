@@ -488,9 +488,14 @@ const TOUR_REFINEMENTS: usize = 3;
 
 /// The place of `places` to visit between `before` and `after` (or just
 /// after `before`), with its point nearest the way between them, and the
-/// largest-axis length of the way through it (the least).
+/// largest-axis length of the way through it (the least). Places the same
+/// by that length are told apart by the Euclidean one: where one axis's
+/// distance is the largest for all of them, the others' still cost a chain
+/// of higher order time (dense 069 fell 13.5 to a visit 5.2 farther across
+/// than another at the same largest-axis distance).
 fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> (f64, Station) {
     let distance = crate::geometry::max_axis_distance;
+    let straight = crate::geometry::euclidean;
     let aim: Vec<f64> = match after {
         Some(a) => before.iter().zip(a).map(|(b, a)| (b + a) / 2.0).collect(),
         None => before.to_vec(),
@@ -500,10 +505,11 @@ fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> (f64
         .map(|place| {
             let point = clamped(&aim, &place.visit);
             let cost = distance(before, &point) + after.map_or(0.0, |a| distance(&point, a));
-            (cost, point, place)
+            let tie = straight(before, &point) + after.map_or(0.0, |a| straight(&point, a));
+            (cost, tie, point, place)
         })
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(cost, point, place)| {
+        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)))
+        .map(|(cost, _, point, place)| {
             let station = Station {
                 point,
                 ..place.clone()
@@ -1163,6 +1169,30 @@ mod tests {
                 })
                 .fold(0.0, f64::max);
             assert!(far <= 1.0, "visited at {visit:?}, {far} from the start");
+        }
+    }
+
+    /// Two places at the same largest-axis distance: the one nearer by the
+    /// Euclidean distance is chosen, wherever it is listed.
+    #[test]
+    fn of_places_equally_far_on_the_largest_axis_the_straighter_is_chosen() {
+        let place = |lo: [f64; 2], hi: [f64; 2]| Station {
+            cell: 0,
+            visit: Cell {
+                lo: lo.to_vec(),
+                hi: hi.to_vec(),
+            },
+            point: lo.to_vec(),
+        };
+        let across = place([10.0, 8.0], [11.0, 9.0]);
+        let straight = place([10.0, 0.0], [11.0, 1.0]);
+        for places in [
+            [across.clone(), straight.clone()],
+            [straight.clone(), across.clone()],
+        ] {
+            let (length, chosen) = best_place(&places, &[0.0, 0.0], None);
+            assert_eq!(length, 10.0);
+            assert_eq!(chosen.point, vec![10.0, 0.0]);
         }
     }
 

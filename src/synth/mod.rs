@@ -352,20 +352,12 @@ fn synthesize_judged(
         _ => plan(witness, problem.start(), &obstacles, &options.plan),
     };
     // The alternative lassos are only ever run through the corridor, and
-    // only when they plan. The lasso crossing towards its visits only at
-    // first order: at higher orders its search held the chain longer than
-    // it saved (mc-small and dense, two runs each, first cycle after/before:
-    // geometric mean 1.009 over the 22 runs of order 2, 1.003 over the 32
-    // of order 3, 0.995 over the 41 of order 1).
-    let toward = witness
-        .crossing_toward
-        .as_deref()
-        .filter(|_| problem.order == 1);
+    // only when they plan.
     let alternatives: Vec<(Witness, Polyline)> = witness
         .alternative
         .as_deref()
         .into_iter()
-        .chain(toward)
+        .chain(witness.crossing_toward.as_deref())
         .filter(|_| options.motion == MotionKind::Corridor)
         .filter_map(|w| {
             let polyline = plan(w, problem.start(), &obstacles, &options.plan).ok()?;
@@ -594,6 +586,20 @@ fn synthesize_judged(
             for i in 1..attempts.len() {
                 if runs_instead(&attempts[i], &attempts[chosen], options.clearance) {
                     chosen = i;
+                }
+            }
+            // An alternative that sees every goal sooner on a share of the
+            // budget is searched again with all of it, and run if that is
+            // sooner still, hold and all (dense 069, order 2: every goal
+            // seen after 9.5 s on its witness, 8.8 s on the lasso crossing
+            // towards its visits, searched again).
+            if chosen > 0 {
+                let held = run.hold_steps;
+                let mut again = attempt(&[(&others[chosen - 1].1, moving)], &mut run);
+                if runs_instead(&again[0], &attempts[chosen], options.clearance) {
+                    attempts[chosen] = again.swap_remove(0);
+                } else {
+                    run.hold_steps = held;
                 }
             }
             if let Some((witness, other_polyline)) = chosen.checked_sub(1).map(|i| &others[i]) {
