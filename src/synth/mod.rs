@@ -594,12 +594,14 @@ fn synthesize_judged(
             // seen after 9.5 s on its witness, 8.8 s on the lasso crossing
             // towards its visits, searched again).
             if chosen > 0 {
-                let held = run.hold_steps;
+                // The hold (and a hold too long to be had) are those of the
+                // attempt run.
+                let (held, failure) = (run.hold_steps, run.failure.clone());
                 let mut again = attempt(&[(&others[chosen - 1].1, moving)], &mut run);
                 if runs_instead(&again[0], &attempts[chosen], options.clearance) {
                     attempts[chosen] = again.swap_remove(0);
                 } else {
-                    run.hold_steps = held;
+                    (run.hold_steps, run.failure) = (held, failure);
                 }
             }
             if let Some((witness, other_polyline)) = chosen.checked_sub(1).map(|i| &others[i]) {
