@@ -345,13 +345,19 @@ fn thin_doors_synthesize_and_verify() {
 /// hold, which a slow build makes longer.
 #[test]
 fn a_first_order_run_goes_to_its_last_visit_at_full_speed() {
-    let p = world("mc-small-041.json");
+    let seen = seen_after_the_hold("mc-small-041.json");
+    assert!(seen < 18.6, "every goal seen {seen} s after the hold");
+}
+
+/// When the verified corridor run of a vendored world sees every goal,
+/// timed from the end of its hold.
+fn seen_after_the_hold(name: &str) -> f64 {
+    let p = world(name);
     let run = synthesize(&p, &SynthOptions::default());
     assert!(run.verified(), "{:?}", run.failure);
     assert_eq!(run.motion, Some(MotionKind::Corridor));
     let dt = p.period.expect("the instance has a period");
-    let seen = run.check.unwrap().all_visited_at[0] - run.hold_steps as f64 * dt;
-    assert!(seen < 18.6, "every goal seen {seen} s after the hold");
+    run.check.unwrap().all_visited_at[0] - run.hold_steps as f64 * dt
 }
 
 /// mc-small 095 (first order, six goals). Its legs, crossing each passage
@@ -361,11 +367,6 @@ fn a_first_order_run_goes_to_its_last_visit_at_full_speed() {
 /// moves diagonally, at no extra length, and sees them all 24.0 s after it.
 #[test]
 fn a_first_order_run_takes_the_lasso_crossing_towards_its_visits_when_sooner() {
-    let p = world("mc-small-095.json");
-    let run = synthesize(&p, &SynthOptions::default());
-    assert!(run.verified(), "{:?}", run.failure);
-    assert_eq!(run.motion, Some(MotionKind::Corridor));
-    let dt = p.period.expect("the instance has a period");
-    let seen = run.check.unwrap().all_visited_at[0] - run.hold_steps as f64 * dt;
+    let seen = seen_after_the_hold("mc-small-095.json");
     assert!(seen < 25.0, "every goal seen {seen} s after the hold");
 }
