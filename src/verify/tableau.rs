@@ -47,7 +47,32 @@ impl Closure {
         self.nodes.len() - 1
     }
 
+    /// The truth of node `k` when it is a constant.
+    fn constant(&self, k: usize) -> Option<bool> {
+        match self.nodes[k] {
+            Node::True => Some(true),
+            Node::False => Some(false),
+            _ => None,
+        }
+    }
+
+    fn truth(&mut self, value: bool) -> usize {
+        self.push(if value { Node::True } else { Node::False })
+    }
+
+    /// `left U right` (`until`) or `left R right`. Constants fold away, so
+    /// that they cost no temporal bit (random formulas nest them under
+    /// `<->`, which builds both sides twice: `false W (true R false <-> true
+    /// W true U b)` went past the product's limit on a grid of 729 cells):
+    /// `a U b` and `a R b` are b's constant when it is one; `false U b` and
+    /// `true R b` are `b`.
     fn temporal(&mut self, until: bool, left: usize, right: usize) -> usize {
+        if let Some(value) = self.constant(right) {
+            return self.truth(value);
+        }
+        if self.constant(left) == Some(!until) {
+            return right;
+        }
         let bit = self.temporal;
         self.temporal += 1;
         self.push(if until {
@@ -61,10 +86,7 @@ impl Closure {
     fn build(&mut self, f: &Formula, positive: bool, atoms: &[&str]) -> usize {
         use Formula as F;
         match f {
-            F::True | F::False => {
-                let truth = matches!(f, F::True) == positive;
-                self.push(if truth { Node::True } else { Node::False })
-            }
+            F::True | F::False => self.truth(matches!(f, F::True) == positive),
             F::Atom(name) => match atoms.iter().position(|a| a == name) {
                 Some(atom) => self.push(Node::Literal { atom, positive }),
                 // An atom of no region never holds.
@@ -77,11 +99,24 @@ impl Closure {
                     .map(|p| self.build(p, positive, atoms))
                     .collect();
                 let conjunction = matches!(f, F::And(_)) == positive;
-                self.push(if conjunction {
-                    Node::And(kids)
-                } else {
-                    Node::Or(kids)
-                })
+                // A conjunction is false with a false part and drops its
+                // true ones; a disjunction dually.
+                if kids.iter().any(|&k| self.constant(k) == Some(!conjunction)) {
+                    return self.truth(!conjunction);
+                }
+                let kids: Vec<usize> = kids
+                    .into_iter()
+                    .filter(|&k| self.constant(k) != Some(conjunction))
+                    .collect();
+                match kids.as_slice() {
+                    [] => self.truth(conjunction),
+                    [only] => *only,
+                    _ => self.push(if conjunction {
+                        Node::And(kids)
+                    } else {
+                        Node::Or(kids)
+                    }),
+                }
             }
             F::Implies(a, b) => {
                 let or = F::Or(vec![F::Not(a.clone()), (**b).clone()]);
@@ -365,5 +400,31 @@ mod tests {
         assert!(lasso_holds("!(a M b)", w, 0));
         assert!(lasso_holds("a xor b", w, 0));
         assert!(!lasso_holds("a <-> b", w, 0));
+    }
+
+    /// Constants fold by the laws of U and R: on a, then b forever.
+    #[test]
+    fn constants_fold_by_the_laws() {
+        let w: &[&[usize]] = &[&[0], &[1]];
+        assert!(lasso_holds("false U b", &w[1..], 0));
+        assert!(!lasso_holds("false U b", w, 1));
+        assert!(!lasso_holds("a U false", w, 1));
+        assert!(lasso_holds("a U true", w, 1));
+        assert!(lasso_holds("true R a", w, 1));
+        assert!(!lasso_holds("true R b", w, 1));
+        assert!(lasso_holds("b R true", w, 1));
+        assert!(!lasso_holds("a R false", w, 1));
+        assert!(lasso_holds("F b & (false | b | false) W true", w, 1));
+        assert!(!lasso_holds("(true & a & true) U (b & false)", w, 1));
+    }
+
+    /// A formula false by its constants is refuted at once: within a limit
+    /// of one product node (before, it went past four million on a grid of
+    /// 729 cells).
+    #[test]
+    fn a_formula_false_by_its_constants_is_refuted_at_once() {
+        let f = parse("false W (true R false <-> true W true U b)");
+        let found = exists_accepting_run(&f, &["b"], &|_, _| true, &|n| vec![n], 0, 1);
+        assert_eq!(found, Some(false));
     }
 }
