@@ -56,6 +56,7 @@ impl Closure {
         }
     }
 
+    /// A constant node.
     fn truth(&mut self, value: bool) -> usize {
         self.push(if value { Node::True } else { Node::False })
     }
