@@ -123,9 +123,9 @@ pub(super) fn decide(
     // alternative is the lasso that gives each its own; otherwise another
     // order of the same visits.
     let offer = if shared {
-        Offer::Nothing
+        Offer::CrossingToward
     } else {
-        Offer::Reordered
+        Offer::CrossingTowardAndReordered
     };
     let ground = Ground {
         complex: &complex,
@@ -229,14 +229,17 @@ fn inside_part(cell: &Cell, goal: &BoxRegion) -> Cell {
     }
 }
 
-/// Which alternative a lasso carries.
-#[derive(Clone, Copy)]
+/// Which alternatives a lasso carries.
+#[derive(Clone, Copy, PartialEq)]
 enum Offer {
-    /// None (it is itself one, or its caller makes one).
+    /// None: it is itself one.
     Nothing,
-    /// The order shortest by straight largest-axis distances, when it
-    /// differs (see [`lasso`]).
-    Reordered,
+    /// Itself with its legs crossing towards their visits, when that
+    /// differs (its caller makes the other alternative).
+    CrossingToward,
+    /// That, and the order shortest by straight largest-axis distances,
+    /// when it differs (see [`lasso`]).
+    CrossingTowardAndReordered,
 }
 
 /// Whether goals that overlap may share a visit.
@@ -771,22 +774,24 @@ fn lasso(
     let mut witness = join(ground, &reach, &recur, &tour, legs)?;
     // The same order through the same places, its legs crossing towards
     // their visits.
-    witness.crossing_toward = join(
-        ground,
-        &reach,
-        &recur,
-        &tour,
-        Legs::new(Crossing::TowardVisit),
-    )
-    .filter(|t| t.prefix != witness.prefix || t.cycle != witness.cycle)
-    .map(Box::new);
+    if offer != Offer::Nothing {
+        witness.crossing_toward = join(
+            ground,
+            &reach,
+            &recur,
+            &tour,
+            Legs::new(Crossing::TowardVisit),
+        )
+        .filter(|t| t.prefix != witness.prefix || t.cycle != witness.cycle)
+        .map(Box::new);
+    }
     // The order and the places above improve each other from the tour's
     // places, and can settle in a worse order than one found from each
     // visit's place nearest the prefix's end: that order, shortest by the
     // straight largest-axis distances (the time of a first-order chain
     // without obstacles) with its places chosen for it as long as that
     // shortens it, is the alternative, when it differs.
-    if matches!(offer, Offer::Reordered) && (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
+    if offer == Offer::CrossingTowardAndReordered && (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
         let distance = crate::geometry::max_axis_distance;
         let mut placed: Vec<Station> = recur_places
             .iter()
