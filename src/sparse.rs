@@ -32,10 +32,13 @@ pub(crate) enum Accuracy {
     /// Clarabel's defaults: gaps and residuals to 1e-8, linear systems
     /// refined to 1e-13.
     Full,
-    /// Gaps to 1e-6, residuals to 1e-7, linear systems refined to 1e-9: for
+    /// Gaps to 1e-6, residuals to 1e-7, linear systems not refined: for
     /// programs whose answers keep far more room than that (the corridor's
-    /// samples keep a millimetre from every face). A solve takes about 40%
-    /// less time in the same number of iterations.
+    /// samples keep a millimetre from every face). Clarabel measures its
+    /// residuals on the problem itself, so `Solved` still means within them.
+    /// A solve takes about 40% less time in the same number of iterations
+    /// with the tolerances alone, and half as long again without refinement
+    /// (dense 069: 1.9 ms a solve, 1.0 ms without, 11.9 and 11.7 iterations).
     Loose,
 }
 
@@ -60,7 +63,7 @@ pub(crate) fn solve(
         settings.tol_gap_abs = 1e-6;
         settings.tol_gap_rel = 1e-6;
         settings.tol_feas = 1e-7;
-        settings.iterative_refinement_reltol = 1e-9;
+        settings.iterative_refinement_enable = false;
     }
     let mut solver = DefaultSolver::new(p, q, a, b, cones, settings).ok()?;
     solver.solve();

@@ -24,7 +24,7 @@ use crate::sparse::{csc, solve, Accuracy};
 use clarabel::solver::SupportedConeT;
 use nalgebra::{DMatrix, DVector};
 
-use super::Reference;
+use super::{Reference, SearchBudget};
 use crate::abstraction::Cell;
 use crate::control::{discretize, Model, Profile};
 use crate::geometry::{max_axis_distance, BoxRegion};
@@ -520,6 +520,20 @@ const BISECTION_STEPS: usize = 7;
 /// the full accuracy (scale-order r11-s2 and r12-s2 fell back to blending).
 const LOOSE_MAX_ORDER: usize = 6;
 
+/// The share of its budget the search of a witness's lasso spends when its
+/// programs are solved loosely: they solve in about half the time, so it
+/// makes about as many solves, and the chain is held for less.
+const LOOSE_BUDGET_SHARE: f64 = 0.5;
+
+/// The budget the search of a witness's lasso through the corridor spends
+/// of `budget`, for a chain of `order`.
+pub fn search_budget(budget: SearchBudget, order: usize) -> SearchBudget {
+    match order {
+        ..=LOOSE_MAX_ORDER => budget.scaled(LOOSE_BUDGET_SHARE),
+        _ => budget,
+    }
+}
+
 /// Solver iterations per program.
 const SOLVER_ITERATIONS: u32 = 60;
 
@@ -652,7 +666,7 @@ pub(super) fn corridor_reference(
         if found.is_some() && std::time::Instant::now() > deadline {
             break;
         }
-        let feasible = |c: &[usize], level: usize| solve(c, level).is_some();
+        let feasible = |c: &[usize], level: usize| solve(c, level).map(|s| s.usage);
         let Some(counts) = fastest_counts(&weights, late, deadline, blockings.len(), &feasible)
         else {
             continue;
@@ -666,7 +680,9 @@ pub(super) fn corridor_reference(
             found = Some(counts);
         }
     }
-    found.and_then(|(counts, level)| solve(&counts, level))
+    found
+        .and_then(|(counts, level)| solve(&counts, level))
+        .map(|s| (s.prefix, s.cycle))
 }
 
 /// The legs `part` of the corners' polyline split into runs in which axis
@@ -729,6 +745,10 @@ fn along_one_move(legs: &[f64], bound: f64, chain: &Chain) -> Vec<f64> {
         .collect()
 }
 
+/// Whether counts solve at a level of blocking: per stage after the start's,
+/// the largest share of U its inputs use when they do (see [`Solved`]).
+type Feasible<'a> = dyn Fn(&[usize], usize) -> Option<Vec<f64>> + 'a;
+
 /// The fewest block counts found from `weights` (steps per stage), and the
 /// level of blocking (of `levels`, coarsest first) they solve with, the
 /// stages before `late` first: the weights scaled down by bisection from
@@ -739,7 +759,7 @@ fn fastest_counts(
     late: usize,
     deadline: std::time::Instant,
     levels: usize,
-    feasible: &dyn Fn(&[usize], usize) -> bool,
+    feasible: &Feasible,
 ) -> Option<(Vec<usize>, usize)> {
     let late = late.min(weights.len());
     let scaled = |scale: f64| -> Option<Vec<usize>> {
@@ -754,32 +774,35 @@ fn fastest_counts(
     };
     // A blocking that needs much more time than rest to rest is too coarse:
     // the finest one is the last resort.
-    let (mut counts, high, level) = (0..levels).find_map(|level| {
+    let (mut counts, high, level, mut usage) = (0..levels).find_map(|level| {
         let scales: &[f64] = if level + 1 == levels {
             &[1.0, 1.5, 2.5]
         } else {
             &[1.0, 1.5]
         };
         scales.iter().find_map(|&scale| {
-            let counts = scaled(scale).filter(|c| feasible(c, level))?;
-            Some((counts, scale, level))
+            let counts = scaled(scale)?;
+            let usage = feasible(&counts, level)?;
+            Some((counts, scale, level, usage))
         })
     })?;
     // Bisection and trimming meet the same counts again: each is solved once.
-    let known = std::cell::RefCell::new(std::collections::HashMap::<Vec<usize>, bool>::new());
-    known.borrow_mut().insert(counts.clone(), true);
+    let known = std::cell::RefCell::new(std::collections::HashMap::new());
+    known
+        .borrow_mut()
+        .insert(counts.clone(), Some(usage.clone()));
     let feasible = |counts: &[usize]| {
-        if let Some(&answer) = known.borrow().get(counts) {
-            return answer;
+        if let Some(answer) = known.borrow().get(counts) {
+            return answer.clone();
         }
         let answer = feasible(counts, level);
-        known.borrow_mut().insert(counts.to_vec(), answer);
+        known.borrow_mut().insert(counts.to_vec(), answer.clone());
         answer
     };
     // The stages of `part` scaled down together by bisection from `high`,
     // the others as they are.
     let past_deadline = || std::time::Instant::now() > deadline;
-    let bisect = |counts: &mut Vec<usize>, part: std::ops::Range<usize>| {
+    let bisect = |counts: &mut Vec<usize>, usage: &mut Vec<f64>, part: std::ops::Range<usize>| {
         let (mut low, mut high) = (0.0, high);
         for _ in 0..BISECTION_STEPS {
             if past_deadline() {
@@ -790,8 +813,8 @@ fn fastest_counts(
             for s in part.clone() {
                 trial[s] = (middle * weights[s]).ceil().max(1.0) as usize;
             }
-            if feasible(&trial) {
-                *counts = trial;
+            if let Some(used) = feasible(&trial) {
+                (*counts, *usage) = (trial, used);
                 high = middle;
             } else {
                 low = middle;
@@ -799,29 +822,38 @@ fn fastest_counts(
         }
     };
     // Each stage of `part` alone, coarse to fine: halved as long as it
-    // solves, then cut by a fifth, then by a twentieth.
-    let trim = |counts: &mut Vec<usize>, part: std::ops::Range<usize>| {
+    // solves, then cut by a fifth, then by a twentieth. In each round the
+    // stages that use the least of U go first: they have time to spare, and
+    // the budget may end the round (halving a stage solved 94% of the time
+    // where it used under half of U, 18% where it used all of it, over the
+    // 55 runs of orders 2 and 3 in mc-small and dense).
+    let trim = |counts: &mut Vec<usize>, usage: &mut Vec<f64>, part: std::ops::Range<usize>| {
         for share in TRIM_SHARES {
-            for s in part.clone() {
+            let mut order: Vec<usize> = part.clone().collect();
+            order.sort_by(|&a, &b| usage[a].total_cmp(&usage[b]));
+            for s in order {
                 loop {
                     if past_deadline() {
                         return;
                     }
                     let mut trial = counts.clone();
                     trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
-                    if trial[s] == counts[s] || !feasible(&trial) {
+                    if trial[s] == counts[s] {
                         break;
                     }
-                    *counts = trial;
+                    let Some(used) = feasible(&trial) else {
+                        break;
+                    };
+                    (*counts, *usage) = (trial, used);
                 }
             }
         }
     };
     // The first cycle first; the late stages after, as time allows.
-    bisect(&mut counts, 0..late);
-    trim(&mut counts, 0..late);
-    bisect(&mut counts, late..weights.len());
-    trim(&mut counts, late..weights.len());
+    bisect(&mut counts, &mut usage, 0..late);
+    trim(&mut counts, &mut usage, 0..late);
+    bisect(&mut counts, &mut usage, late..weights.len());
+    trim(&mut counts, &mut usage, late..weights.len());
     Some((counts, level))
 }
 
@@ -1083,7 +1115,7 @@ fn solve_all(
     counts: &[usize],
     blocking: &Blocking,
     chain: &Chain,
-) -> Option<(Reference, Reference)> {
+) -> Option<Solved> {
     // Under forward Euler the position moves only from the r-th sample on:
     // a start outside the first stage's box (on its cell's boundary) keeps
     // the samples until then in the start's own stage.
@@ -1157,6 +1189,25 @@ fn solve_all(
             at += m;
         }
     }
+    // Per stage after the start's, the largest share of the input bound
+    // any of its steps uses on any axis.
+    let mut usage = vec![0.0f64; counts.len()];
+    let mut at = 0;
+    for &(stage, m) in &blocks {
+        for step in &inputs[at..at + m] {
+            for (j, v) in step.iter().enumerate() {
+                let bound = if *v < 0.0 {
+                    -chain.input.lo[j]
+                } else {
+                    chain.input.hi[j]
+                };
+                if stage > 0 && bound > 0.0 {
+                    usage[stage - 1] = usage[stage - 1].max(v.abs() / bound);
+                }
+            }
+        }
+        at += m;
+    }
     let split: usize = blocks[..cycle_first].iter().map(|b| b.1).sum();
     // The program closes the cycle only to its tolerance: the least-norm
     // change of the cycle's inputs that closes it exactly (to rounding).
@@ -1170,7 +1221,20 @@ fn solve_all(
         states: states[split..].to_vec(),
         inputs: inputs[split..].to_vec(),
     };
-    Some((prefix, cycle))
+    Some(Solved {
+        prefix,
+        cycle,
+        usage,
+    })
+}
+
+/// A motion the program found through the stages.
+struct Solved {
+    prefix: Reference,
+    cycle: Reference,
+    /// Per stage after the start's, the largest share of U its inputs use:
+    /// a stage far inside it has time to spare.
+    usage: Vec<f64>,
 }
 
 /// The states from `init` under `inputs`: the state before each input, then
@@ -1684,6 +1748,37 @@ mod tests {
         assert!(cycle.states.iter().any(|x| goal.contains(&x[..2])));
     }
 
+    /// After the bisection, the stage whose inputs use the least of U is
+    /// trimmed first, whatever its place (it is the likeliest to solve).
+    #[test]
+    fn the_stage_using_the_least_of_the_input_is_trimmed_first() {
+        for least in 0..3 {
+            let solved = std::cell::RefCell::new(Vec::<Vec<usize>>::new());
+            let usage: Vec<f64> = (0..3).map(|s| if s == least { 0.2 } else { 1.0 }).collect();
+            let feasible = |c: &[usize], _: usize| {
+                solved.borrow_mut().push(c.to_vec());
+                (c[0] >= 10 && c[1] >= 30 && c[2] >= 5).then(|| usage.clone())
+            };
+            let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+            fastest_counts(&[100.0, 100.0, 100.0], 3, deadline, 1, &feasible).unwrap();
+            // The bisection scales the equal weights together: its counts
+            // are all equal, and a trim changes one stage of them.
+            let calls = solved.borrow();
+            let first_trim = calls
+                .iter()
+                .position(|c| c.iter().any(|&n| n != c[0]))
+                .expect("stages are trimmed");
+            let bisected = calls[..first_trim]
+                .iter()
+                .rfind(|c| c[0] >= 30)
+                .expect("the bisection found counts");
+            let changed: Vec<usize> = (0..3)
+                .filter(|&s| calls[first_trim][s] != bisected[s])
+                .collect();
+            assert_eq!(changed, vec![least], "{:?}", calls[first_trim]);
+        }
+    }
+
     /// The early stages are shortened first and the late ones after, each
     /// as far as it solves, and no counts are solved twice (an empty part's
     /// bisection once solved the same counts at every step, 7 programs of
@@ -1693,7 +1788,7 @@ mod tests {
         let solved = std::cell::RefCell::new(Vec::<Vec<usize>>::new());
         let feasible = |c: &[usize], _: usize| {
             solved.borrow_mut().push(c.to_vec());
-            c[0] >= 10 && c[1] >= 30 && c[2] >= 5
+            (c[0] >= 10 && c[1] >= 30 && c[2] >= 5).then(|| vec![0.5; 3])
         };
         let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
         for late in [0, 2, 3] {

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::{discretize, input_bound, Gain, Model, Profile};
 mod corridor;
 
-pub use corridor::FreeSpace;
+pub use corridor::{search_budget, FreeSpace};
 
 use crate::abstraction::Cell;
 use crate::geometry::{BoxRegion, Shape};

@@ -485,10 +485,13 @@ fn synthesize_judged(
         let through_corridor = CorridorMoving {
             margin: CORRIDOR_MARGIN,
             clearance: options.clearance,
-            budget,
+            budget: crate::sim::search_budget(budget, problem.order),
             same_word: &same_word,
             free: free.as_ref(),
         };
+        // An alternative's share is of the whole budget: with a share of the
+        // witness's own loose search, fewer alternatives were seen to be
+        // faster (dense 069, order 2: 9.38 s against 8.77 s).
         let alternative_corridor = CorridorMoving {
             budget: budget.scaled(ALTERNATIVE_BUDGET_SHARE),
             ..through_corridor
