@@ -1194,15 +1194,16 @@ fn solve_all(
     let mut usage = vec![0.0f64; counts.len()];
     let mut at = 0;
     for &(stage, m) in &blocks {
-        for step in &inputs[at..at + m] {
-            for (j, v) in step.iter().enumerate() {
+        // A block holds its input.
+        if let Some(used) = stage.checked_sub(1).map(|s| &mut usage[s]) {
+            for (j, v) in inputs[at].iter().enumerate() {
                 let bound = if *v < 0.0 {
                     -chain.input.lo[j]
                 } else {
                     chain.input.hi[j]
                 };
-                if stage > 0 && bound > 0.0 {
-                    usage[stage - 1] = usage[stage - 1].max(v.abs() / bound);
+                if bound > 0.0 {
+                    *used = used.max(v.abs() / bound);
                 }
             }
         }
