@@ -774,7 +774,7 @@ fn fastest_counts(
     };
     // A blocking that needs much more time than rest to rest is too coarse:
     // the finest one is the last resort.
-    let (mut counts, high, level, mut usage) = (0..levels).find_map(|level| {
+    let (mut counts, high, level, usage) = (0..levels).find_map(|level| {
         let scales: &[f64] = if level + 1 == levels {
             &[1.0, 1.5, 2.5]
         } else {
@@ -788,9 +788,7 @@ fn fastest_counts(
     })?;
     // Bisection and trimming meet the same counts again: each is solved once.
     let known = std::cell::RefCell::new(std::collections::HashMap::new());
-    known
-        .borrow_mut()
-        .insert(counts.clone(), Some(usage.clone()));
+    known.borrow_mut().insert(counts.clone(), Some(usage));
     let feasible = |counts: &[usize]| {
         if let Some(answer) = known.borrow().get(counts) {
             return answer.clone();
@@ -802,7 +800,7 @@ fn fastest_counts(
     // The stages of `part` scaled down together by bisection from `high`,
     // the others as they are.
     let past_deadline = || std::time::Instant::now() > deadline;
-    let bisect = |counts: &mut Vec<usize>, usage: &mut Vec<f64>, part: std::ops::Range<usize>| {
+    let bisect = |counts: &mut Vec<usize>, part: std::ops::Range<usize>| {
         let (mut low, mut high) = (0.0, high);
         for _ in 0..BISECTION_STEPS {
             if past_deadline() {
@@ -813,8 +811,8 @@ fn fastest_counts(
             for s in part.clone() {
                 trial[s] = (middle * weights[s]).ceil().max(1.0) as usize;
             }
-            if let Some(used) = feasible(&trial) {
-                (*counts, *usage) = (trial, used);
+            if feasible(&trial).is_some() {
+                *counts = trial;
                 high = middle;
             } else {
                 low = middle;
@@ -827,8 +825,10 @@ fn fastest_counts(
     // the budget may end the round (halving a stage solved 94% of the time
     // where it used under half of U, 18% where it used all of it, over the
     // 55 runs of orders 2 and 3 in mc-small and dense).
-    let trim = |counts: &mut Vec<usize>, usage: &mut Vec<f64>, part: std::ops::Range<usize>| {
+    let trim = |counts: &mut Vec<usize>, part: std::ops::Range<usize>| {
         for share in TRIM_SHARES {
+            // The counts kept have solved: their usage is known.
+            let usage = feasible(counts).expect("the counts kept solve");
             let mut order: Vec<usize> = part.clone().collect();
             order.sort_by(|&a, &b| usage[a].total_cmp(&usage[b]));
             for s in order {
@@ -838,22 +838,19 @@ fn fastest_counts(
                     }
                     let mut trial = counts.clone();
                     trial[s] = ((counts[s] as f64 * share).round() as usize).max(1);
-                    if trial[s] == counts[s] {
+                    if trial[s] == counts[s] || feasible(&trial).is_none() {
                         break;
                     }
-                    let Some(used) = feasible(&trial) else {
-                        break;
-                    };
-                    (*counts, *usage) = (trial, used);
+                    *counts = trial;
                 }
             }
         }
     };
     // The first cycle first; the late stages after, as time allows.
-    bisect(&mut counts, &mut usage, 0..late);
-    trim(&mut counts, &mut usage, 0..late);
-    bisect(&mut counts, &mut usage, late..weights.len());
-    trim(&mut counts, &mut usage, late..weights.len());
+    bisect(&mut counts, 0..late);
+    trim(&mut counts, 0..late);
+    bisect(&mut counts, late..weights.len());
+    trim(&mut counts, late..weights.len());
     Some((counts, level))
 }
 
@@ -1178,36 +1175,24 @@ fn solve_all(
                 .collect::<Option<_>>()
         })?
     };
+    // Per stage after the start's, the largest share of the input bound its
+    // blocks use on any axis.
     let mut inputs = vec![vec![0.0; d]; steps];
+    let mut usage = vec![0.0f64; counts.len()];
     for (j, u) in per_axis.into_iter().enumerate() {
+        let (lo, hi) = (chain.input.lo[j], chain.input.hi[j]);
         let mut at = 0;
-        for (v, &(_, m)) in u.into_iter().zip(&blocks) {
-            let v = v.clamp(chain.input.lo[j], chain.input.hi[j]);
+        for (v, &(stage, m)) in u.into_iter().zip(&blocks) {
+            let v = v.clamp(lo, hi);
             for step in &mut inputs[at..at + m] {
                 step[j] = v;
             }
+            let bound = if v < 0.0 { -lo } else { hi };
+            if stage > 0 && bound > 0.0 {
+                usage[stage - 1] = usage[stage - 1].max(v.abs() / bound);
+            }
             at += m;
         }
-    }
-    // Per stage after the start's, the largest share of the input bound
-    // any of its steps uses on any axis.
-    let mut usage = vec![0.0f64; counts.len()];
-    let mut at = 0;
-    for &(stage, m) in &blocks {
-        // A block holds its input.
-        if let Some(used) = stage.checked_sub(1).map(|s| &mut usage[s]) {
-            for (j, v) in inputs[at].iter().enumerate() {
-                let bound = if *v < 0.0 {
-                    -chain.input.lo[j]
-                } else {
-                    chain.input.hi[j]
-                };
-                if bound > 0.0 {
-                    *used = used.max(v.abs() / bound);
-                }
-            }
-        }
-        at += m;
     }
     let split: usize = blocks[..cycle_first].iter().map(|b| b.1).sum();
     // The program closes the cycle only to its tolerance: the least-norm
