@@ -345,15 +345,15 @@ fn thin_doors_synthesize_and_verify() {
 /// hold, which a slow build makes longer.
 #[test]
 fn a_first_order_run_goes_to_its_last_visit_at_full_speed() {
-    let seen = seen_after_the_hold("mc-small-041.json");
+    let seen = seen_after_the_hold("mc-small-041.json", &SynthOptions::default());
     assert!(seen < 18.6, "every goal seen {seen} s after the hold");
 }
 
 /// When the verified corridor run of a vendored world sees every goal,
 /// timed from the end of its hold.
-fn seen_after_the_hold(name: &str) -> f64 {
+fn seen_after_the_hold(name: &str, options: &SynthOptions) -> f64 {
     let p = world(name);
-    let run = synthesize(&p, &SynthOptions::default());
+    let run = synthesize(&p, options);
     assert!(run.verified(), "{:?}", run.failure);
     assert_eq!(run.motion, Some(MotionKind::Corridor));
     let dt = p.period.expect("the instance has a period");
@@ -367,6 +367,26 @@ fn seen_after_the_hold(name: &str) -> f64 {
 /// moves diagonally, at no extra length, and sees them all 24.0 s after it.
 #[test]
 fn a_first_order_run_takes_the_lasso_crossing_towards_its_visits_when_sooner() {
-    let seen = seen_after_the_hold("mc-small-095.json");
+    let seen = seen_after_the_hold("mc-small-095.json", &SynthOptions::default());
     assert!(seen < 25.0, "every goal seen {seen} s after the hold");
+}
+
+/// dense 090 (order 3, one goal, down a column 1.05 wide from the band
+/// above it). Its witness's search drops the stage where the band meets the
+/// column, so the run turns that corner inside the column, and sees the
+/// goal 6.10 s after the hold however long it searches. Searched through
+/// every stage, the run swings through the corner's own stage and sees it
+/// after 5.49 s: synthesis races the two searches and runs the sooner. The
+/// searches are given time enough to finish in a debug build under load.
+#[test]
+fn a_chain_of_order_three_turns_a_corner_through_its_own_stage_when_sooner() {
+    let options = SynthOptions {
+        search_budget: chainsynth::sim::SearchBudget {
+            floor: std::time::Duration::from_secs(2),
+            share: 0.0,
+        },
+        ..SynthOptions::default()
+    };
+    let seen = seen_after_the_hold("dense-090.json", &options);
+    assert!(seen < 5.8, "the goal seen {seen} s after the hold");
 }

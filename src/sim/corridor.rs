@@ -180,8 +180,8 @@ pub(super) fn stages(
 }
 
 /// Whether a grown stage whose neighbours' boxes meet is dropped.
-#[derive(Clone, Copy, Debug)]
-pub(super) enum Dropping {
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dropping {
     /// Dropped: fewer stages let a chain of order two or more swing through
     /// at speed, and keep its programs small.
     WhereNeighboursMeet,
@@ -189,6 +189,16 @@ pub(super) enum Dropping {
     /// meeting of the neighbours can lie off the way (mc-small 072: 27.3 s
     /// with stages dropped, 22.5 s with every one kept).
     KeepEvery,
+}
+
+impl Dropping {
+    /// The stages a chain of `order` is searched through first.
+    pub fn for_order(order: usize) -> Dropping {
+        match order {
+            1 => Dropping::KeepEvery,
+            _ => Dropping::WhereNeighboursMeet,
+        }
+    }
 }
 
 /// Free space made of boxes, for growing stages of reach-or-recur witnesses

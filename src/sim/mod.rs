@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::control::{discretize, input_bound, Gain, Model, Profile};
 mod corridor;
 
-pub use corridor::{search_budget, FreeSpace};
+pub use corridor::{search_budget, Dropping, FreeSpace};
 
 use crate::abstraction::Cell;
 use crate::geometry::{BoxRegion, Shape};
@@ -483,6 +483,8 @@ pub struct CorridorMoving<'a> {
     /// The free space as boxes, for reach-or-recur witnesses: their runs may
     /// leave the witness's cells between visits.
     pub free: Option<&'a FreeSpace>,
+    /// Whether free stages whose neighbours meet are dropped.
+    pub dropping: Dropping,
 }
 
 /// Time a corridor search may spend improving a motion it has found: the
@@ -519,6 +521,28 @@ impl Motion {
     pub fn first_cycle_seconds(&self, dt: f64) -> f64 {
         (self.prefix.states.len() + self.cycle.states.len()) as f64 * dt
     }
+}
+
+/// The stages `how` searches a motion through `polyline`'s corridor in.
+fn corridor_stages(polyline: &Polyline, how: &CorridorMoving) -> corridor::Stages {
+    corridor::stages(
+        &polyline.corridor,
+        how.margin,
+        how.clearance,
+        how.same_word,
+        how.free,
+        how.dropping,
+    )
+}
+
+/// How many stages `how` searches a motion through `polyline`'s corridor
+/// in: searches that drop stages and keep them differ only where the counts
+/// do.
+pub fn stage_count(polyline: &Polyline, how: &CorridorMoving) -> usize {
+    if polyline.corridor.cells.len() < 2 {
+        return 0;
+    }
+    corridor_stages(polyline, how).list.len()
 }
 
 /// The reference of a polyline, moving as asked.
@@ -562,17 +586,7 @@ pub fn motion(
             input.lo.iter().map(|v| v * share).collect(),
             input.hi.iter().map(|v| v * share).collect(),
         );
-        let stages = corridor::stages(
-            &polyline.corridor,
-            how.margin,
-            how.clearance,
-            how.same_word,
-            how.free,
-            match order {
-                1 => corridor::Dropping::KeepEvery,
-                _ => corridor::Dropping::WhereNeighboursMeet,
-            },
-        );
+        let stages = corridor_stages(polyline, how);
         let chain = corridor::Chain {
             init,
             input: &scaled,

@@ -14,8 +14,8 @@ use crate::product::{
 };
 use crate::record::Stamp;
 use crate::sim::{
-    motion, simulate, CorridorMoving, FreeSpace, MotionKind, Moving, SearchBudget, SimOptions,
-    Trajectory,
+    motion, simulate, CorridorMoving, Dropping, FreeSpace, MotionKind, Moving, SearchBudget,
+    SimOptions, Trajectory,
 };
 use crate::spec::Problem;
 use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
@@ -488,6 +488,7 @@ fn synthesize_judged(
             budget: crate::sim::search_budget(budget, problem.order),
             same_word: &same_word,
             free: free.as_ref(),
+            dropping: Dropping::for_order(problem.order),
         };
         // An alternative's share is of the whole budget: with a share of the
         // witness's own loose search, fewer alternatives were seen to be
@@ -496,7 +497,6 @@ fn synthesize_judged(
             budget: budget.scaled(ALTERNATIVE_BUDGET_SHARE),
             ..through_corridor
         };
-        let alternative_moving = Moving::Corridor(&alternative_corridor);
         let stepping = match options.sim.model {
             Model::Euler => Stepping::Euler,
             Model::Zoh => Stepping::Zoh,
@@ -576,13 +576,52 @@ fn synthesize_judged(
                 .unwrap_or(0),
         };
         let tries = &all[first..];
+        // The rivals of the witness's own motion through the corridor: the
+        // same lasso through every stage (a dropped stage can be the room a
+        // chain of order two or more needs to turn a corner at speed), and
+        // the alternative lassos.
+        let searched_first = Dropping::for_order(problem.order);
+        let stages_with = |dropping| {
+            let how = CorridorMoving {
+                dropping,
+                ..through_corridor
+            };
+            crate::sim::stage_count(&polyline, &how)
+        };
+        let keeping_differs = options.motion == MotionKind::Corridor
+            && searched_first != Dropping::KeepEvery
+            && stages_with(Dropping::KeepEvery) != stages_with(searched_first);
+        let rivals: Vec<Rival> = keeping_differs
+            .then_some(Rival {
+                lasso: None,
+                dropping: Dropping::KeepEvery,
+            })
+            .into_iter()
+            .chain((0..alternatives.len()).map(|i| Rival {
+                lasso: Some(i),
+                dropping: searched_first,
+            }))
+            .collect();
         let mut attempted = Ok(None);
-        for (k, moving) in tries.iter().enumerate() {
-            // Through the corridor, the witness's lasso and its alternatives
-            // are all tried; the one that sees every goal soonest is run.
-            let others = if k == 0 { &alternatives[..] } else { &[] };
+        for moving in tries {
+            // Through the corridor, the witness's motion and its rivals are
+            // all tried; the one that sees every goal soonest is run.
+            let others = if moving.kind() == MotionKind::Corridor {
+                &rivals[..]
+            } else {
+                &[]
+            };
+            let polyline_of = |rival: &Rival| rival.lasso.map_or(&polyline, |i| &alternatives[i].1);
+            let screening: Vec<CorridorMoving> = others
+                .iter()
+                .map(|rival| CorridorMoving {
+                    dropping: rival.dropping,
+                    ..alternative_corridor
+                })
+                .collect();
+            let screening: Vec<Moving> = screening.iter().map(Moving::Corridor).collect();
             let candidates: Vec<(&Polyline, &Moving)> = std::iter::once((&polyline, moving))
-                .chain(others.iter().map(|o| (&o.1, &alternative_moving)))
+                .chain(others.iter().map(polyline_of).zip(&screening))
                 .collect();
             let mut attempts = attempt(&candidates, &mut run);
             let mut chosen = 0;
@@ -591,23 +630,31 @@ fn synthesize_judged(
                     chosen = i;
                 }
             }
-            // An alternative that sees every goal sooner on a share of the
-            // budget is searched again with all of it, and run if that is
-            // sooner still, hold and all (dense 069, order 2: every goal
-            // seen after 9.5 s on its witness, 8.8 s on the lasso crossing
-            // towards its visits, searched again).
-            if chosen > 0 {
+            // A rival that sees every goal sooner on a share of the budget
+            // is searched again with all of it, and run if that is sooner
+            // still, hold and all (dense 069, order 2: every goal seen after
+            // 9.5 s on its witness, 8.8 s on the lasso crossing towards its
+            // visits, searched again).
+            if let Some(rival) = chosen.checked_sub(1).map(|i| &others[i]) {
                 // The hold (and a hold too long to be had) are those of the
                 // attempt run.
                 let (held, failure) = (run.hold_steps, run.failure.clone());
-                let mut again = attempt(&[(&others[chosen - 1].1, moving)], &mut run);
+                let searched = CorridorMoving {
+                    dropping: rival.dropping,
+                    ..through_corridor
+                };
+                let mut again = attempt(
+                    &[(polyline_of(rival), &Moving::Corridor(&searched))],
+                    &mut run,
+                );
                 if runs_instead(&again[0], &attempts[chosen], options.clearance) {
                     attempts[chosen] = again.swap_remove(0);
                 } else {
                     (run.hold_steps, run.failure) = (held, failure);
                 }
             }
-            if let Some((witness, other_polyline)) = chosen.checked_sub(1).map(|i| &others[i]) {
+            let lasso = chosen.checked_sub(1).and_then(|i| others[i].lasso);
+            if let Some((witness, other_polyline)) = lasso.map(|i| &alternatives[i]) {
                 run.verdict = Realizability::Realizable(witness.clone());
                 run.reason = reason(&run.verdict, problem);
                 polyline = other_polyline.clone();
@@ -668,6 +715,14 @@ fn synthesize_judged(
     run.gain = Some(gain);
     run.timings = timings;
     run
+}
+
+/// A motion through the corridor raced against the witness's own.
+struct Rival {
+    /// The alternative lasso it runs, by index; `None` for the witness's.
+    lasso: Option<usize>,
+    /// Which of its stages are searched.
+    dropping: Dropping,
 }
 
 /// A motion attempt: the trajectory, its check and the milliseconds the
