@@ -589,6 +589,7 @@ fn synthesize_judged(
             crate::sim::stage_count(&polyline, &how)
         };
         let keeping_differs = options.motion == MotionKind::Corridor
+            && problem.order <= KEEPING_RIVAL_MAX_ORDER
             && searched_first != Dropping::KeepEvery
             && stages_with(Dropping::KeepEvery) != stages_with(searched_first);
         let rivals: Vec<Rival> = keeping_differs
@@ -716,6 +717,14 @@ fn synthesize_judged(
     run.timings = timings;
     run
 }
+
+/// The highest order whose witness's corridor with every stage kept races
+/// the one with stages dropped. Above it the race was never won (orders 4
+/// to 12 of scale-order, two runs), and its search held the chain 0.2 to
+/// 0.7 s longer; of the 59 realizable instances of orders 2 and 3 in
+/// mc-small, dense and scale-order it won seven in both of two runs, every
+/// goal seen 4 to 14% sooner.
+const KEEPING_RIVAL_MAX_ORDER: usize = 3;
 
 /// A motion through the corridor raced against the witness's own.
 struct Rival {
