@@ -360,6 +360,21 @@ fn seen_after_the_hold(name: &str, options: &SynthOptions) -> f64 {
     run.check.unwrap().all_visited_at[0] - run.hold_steps as f64 * dt
 }
 
+/// mc-small 095 (first order, six goals). The stages after its first
+/// cycle's last visit started with time to brake, which a first-order chain
+/// does not need, and each cycle after the first lasted 62.0 s; started at
+/// 1.2 times their time at full speed, 31.5 s. The first cycle is the same.
+#[test]
+fn a_first_order_run_s_later_cycles_are_not_held_back() {
+    let p = world("mc-small-095.json");
+    let run = synthesize(&p, &SynthOptions::default());
+    assert!(run.verified(), "{:?}", run.failure);
+    let seen = run.check.unwrap().all_visited_at;
+    assert!(seen.len() >= 2, "{seen:?}");
+    let period = seen[1] - seen[0];
+    assert!(period < 40.0, "the second cycle took {period} s");
+}
+
 /// mc-small 095 (first order, six goals). Its legs, crossing each passage
 /// at the point nearest where they entered the cell before, moved one axis
 /// at a time through runs of thin cells, and it saw every goal 26.3 s after

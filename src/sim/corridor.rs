@@ -506,12 +506,26 @@ const MAX_BUDGET: f64 = 1.0;
 /// shortened last and given time to spare. Above it the search runs out of
 /// budget on the larger programs before it gains from the spare time
 /// (scale-order r = 7 to 12: 9 of 12 instances slower with it). A
-/// first-order chain needs no time to brake, but the polyline its shares
-/// come from does not see where the cycle's first sample lies (its stage's
-/// arrival, not its exit): without the spare, mc-small 041's alternative
-/// lasso found no motion at scale 1, and at 1.5 one that saw its goals
-/// 27.7 s in (18.2 s with the spare).
+/// first-order chain needs no time to brake, but some spare: the polyline
+/// its shares come from does not see where the cycle's first sample lies
+/// (its stage's arrival, not its exit), and without any, mc-small 041's
+/// alternative lasso found no motion at scale 1, and at 1.5 one that saw
+/// its goals 27.7 s in (18.2 s with the spare; see
+/// [`FIRST_ORDER_LATE_SLACK`]).
 const SPARE_MAX_ORDER: usize = 6;
+
+/// A first-order chain's late stages start at this many times their steps
+/// at full speed, and take time to spare like the others only where that
+/// finds no motion at the first scale (mc-small 041). The time to brake
+/// that orders above one are given (half the largest side of a stage's
+/// box) held the cycles of mc-small and dense back: the cycles after the
+/// first were 2.7 times as long as now (geometric mean over the 30
+/// first-order runs of mc-small and dense that close a second cycle; dense
+/// 043: 104.0 s against 27.8 s, for a polyline 26.7 s long at full speed).
+/// The first cycles are the same (none slower by more than 3%); at 1.0,
+/// four were 6 to 51% slower (the polyline does not see where the cycle's
+/// first sample lies).
+const FIRST_ORDER_LATE_SLACK: f64 = 1.2;
 
 /// How much a leg after the first cycle's last visit counts, against one
 /// before it, in the polyline the time shares of a first-order chain come
@@ -634,24 +648,29 @@ pub(super) fn corridor_reference(
     // motion is worth more of it: up to a share of the motion's own time
     // (without the spare).
     let planned = whole.iter().sum::<f64>() * chain.dt;
-    let rest_to_rest = per_leg.clone();
     // The late stages start with time to spare (to brake and turn after
     // arriving at speed), and are shortened only once the others are.
-    for weights in [&mut whole, &mut per_leg] {
+    let spared = |weights: &[f64], slack: Option<f64>| -> Vec<f64> {
+        let mut weights = weights.to_vec();
         for (w, stage) in weights.iter_mut().zip(&stages[1..]).skip(late) {
             let b = &stage.inner;
             let size = (0..d).map(|j| b.hi[j] - b.lo[j]).fold(0.0, f64::max);
-            *w = w.max(single(0.5 * size));
+            *w = match slack {
+                Some(slack) => (slack * *w).max(1.0),
+                None => w.max(single(0.5 * size)),
+            };
         }
-    }
+        weights
+    };
+    let per_leg_spared = spared(&per_leg, None);
     // Coarse blocks solve fast but hold inputs long; finer ones are tried
     // where coarse ones find no motion at all.
     let blockings: Vec<Blocking> = std::iter::successors(
         Some(choose_blocking(
             stages,
             &corners,
-            &rest_to_rest,
             &per_leg,
+            &per_leg_spared,
             bound,
             chain,
         )),
@@ -665,14 +684,21 @@ pub(super) fn corridor_reference(
         std::time::Duration::from_secs_f64((chain.budget_share * planned).clamp(0.0, MAX_BUDGET));
     let deadline = chain.deadline.max(began + worth);
     let mut found: Option<(Vec<usize>, usize)> = None;
-    // At r = 1 a leg at full speed takes its length and no more: `whole`,
-    // rounded where each axis's run passes a corner, gives some legs fewer
-    // steps than that (dense 098: no motion at scale 1, the first at 1.5),
-    // so only `per_leg` is searched.
-    for weights in [whole, per_leg]
-        .into_iter()
-        .skip(usize::from(chain.order == 1))
-    {
+    // Each search is given its weights, tried in turn at each scale.
+    let searches = match chain.order {
+        // At r = 1 a leg at full speed takes its length and no more:
+        // `whole`, rounded where each axis's run passes a corner, gives some
+        // legs fewer steps than that (dense 098: no motion at scale 1, the
+        // first at 1.5), so only `per_leg` is searched. The chain needs no
+        // time to brake: its late stages first take a share more than their
+        // time at full speed, so that the cycle is not held back.
+        1 => vec![vec![
+            spared(&per_leg, Some(FIRST_ORDER_LATE_SLACK)),
+            per_leg_spared,
+        ]],
+        _ => vec![vec![spared(&whole, None)], vec![per_leg_spared]],
+    };
+    for weights in searches {
         if found.is_some() && std::time::Instant::now() > deadline {
             break;
         }
@@ -759,20 +785,20 @@ fn along_one_move(legs: &[f64], bound: f64, chain: &Chain) -> Vec<f64> {
 /// the largest share of U its inputs use when they do (see [`Solved`]).
 type Feasible<'a> = dyn Fn(&[usize], usize) -> Option<Vec<f64>> + 'a;
 
-/// The fewest block counts found from `weights` (steps per stage), and the
+/// The fewest block counts found from weights (steps per stage), and the
 /// level of blocking (of `levels`, coarsest first) they solve with, the
-/// stages before `late` first: the weights scaled down by bisection from
-/// where they first solve (the late ones kept), then each stage trimmed
-/// alone as far as the others allow, the early ones before the late.
+/// stages before `late` first: the first of `candidates` to solve, coarse
+/// blocks and small scales first, scaled down by bisection from where it
+/// solves (the late stages kept), then each stage trimmed alone as far as
+/// the others allow, the early ones before the late.
 fn fastest_counts(
-    weights: &[f64],
+    candidates: &[Vec<f64>],
     late: usize,
     deadline: std::time::Instant,
     levels: usize,
     feasible: &Feasible,
 ) -> Option<(Vec<usize>, usize)> {
-    let late = late.min(weights.len());
-    let scaled = |scale: f64| -> Option<Vec<usize>> {
+    let scaled = |weights: &[f64], scale: f64| -> Option<Vec<usize>> {
         // The closing stage's last block end is the cycle's first again.
         // Sizes are checked in floating point before any count is made.
         let steps: Vec<f64> = weights
@@ -784,18 +810,21 @@ fn fastest_counts(
     };
     // A blocking that needs much more time than rest to rest is too coarse:
     // the finest one is the last resort.
-    let (mut counts, high, level, usage) = (0..levels).find_map(|level| {
+    let (weights, mut counts, high, level, usage) = (0..levels).find_map(|level| {
         let scales: &[f64] = if level + 1 == levels {
             &[1.0, 1.5, 2.5]
         } else {
             &[1.0, 1.5]
         };
         scales.iter().find_map(|&scale| {
-            let counts = scaled(scale)?;
-            let usage = feasible(&counts, level)?;
-            Some((counts, scale, level, usage))
+            candidates.iter().find_map(|weights| {
+                let counts = scaled(weights, scale)?;
+                let usage = feasible(&counts, level)?;
+                Some((weights, counts, scale, level, usage))
+            })
         })
     })?;
+    let late = late.min(weights.len());
     // Bisection and trimming meet the same counts again: each is solved once.
     let known = std::cell::RefCell::new(std::collections::HashMap::new());
     known.borrow_mut().insert(counts.clone(), Some(usage));
@@ -1756,7 +1785,7 @@ mod tests {
                 (c[0] >= 10 && c[1] >= 30 && c[2] >= 5).then(|| usage.clone())
             };
             let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-            fastest_counts(&[100.0, 100.0, 100.0], 3, deadline, 1, &feasible).unwrap();
+            fastest_counts(&[vec![100.0; 3]], 3, deadline, 1, &feasible).unwrap();
             // The bisection scales the equal weights together: its counts
             // are all equal, and a trim changes one stage of them.
             let calls = solved.borrow();
@@ -1790,7 +1819,7 @@ mod tests {
         for late in [0, 2, 3] {
             solved.borrow_mut().clear();
             let (counts, level) =
-                fastest_counts(&[100.0, 100.0, 100.0], late, deadline, 1, &feasible).unwrap();
+                fastest_counts(&[vec![100.0; 3]], late, deadline, 1, &feasible).unwrap();
             assert_eq!(level, 0);
             assert!(
                 (10..=11).contains(&counts[0])
