@@ -537,6 +537,19 @@ const LATE_LEG_WEIGHT: f64 = 0.01;
 /// Bisection steps on the time scale.
 const BISECTION_STEPS: usize = 7;
 
+/// Bisection steps the stages after the first cycle's last visit take even
+/// past the budget, up to [`LATE_BISECTION_MAX_ORDER`]: they are shortened
+/// only once the others are, and the budget often ended before, leaving the
+/// cycles after the first as slow as their time to spare (dense 059, order
+/// 2: 3.9 s in one run, 19.7 s in the next). Over the 96 realizable runs of
+/// mc-small and dense, two runs each, three steps shortened those cycles by
+/// geometric means of 0.92 (order 1), 0.82 (order 2) and 0.91 (order 3),
+/// for first cycles 0.1%, 0.2% and 0.5% longer (the hold).
+const LATE_BISECTION_STEPS: usize = 3;
+
+/// The highest order measured to gain from [`LATE_BISECTION_STEPS`].
+const LATE_BISECTION_MAX_ORDER: usize = 3;
+
 /// Highest order whose programs are solved loosely (see [`Accuracy::Loose`]),
 /// so that the search does more in its budget: on the 64 runs of orders 2
 /// to 6 in mc-small, dense and scale-order, 8 faster by more than 3% and
@@ -703,8 +716,18 @@ pub(super) fn corridor_reference(
             break;
         }
         let feasible = |c: &[usize], level: usize| solve(c, level).map(|s| s.usage);
-        let Some(counts) = fastest_counts(&weights, late, deadline, blockings.len(), &feasible)
-        else {
+        let late_bisection = match chain.order {
+            ..=LATE_BISECTION_MAX_ORDER => LATE_BISECTION_STEPS,
+            _ => 0,
+        };
+        let Some(counts) = fastest_counts(
+            &weights,
+            late,
+            late_bisection,
+            deadline,
+            blockings.len(),
+            &feasible,
+        ) else {
             continue;
         };
         // The first cycle first, then the whole.
@@ -790,10 +813,12 @@ type Feasible<'a> = dyn Fn(&[usize], usize) -> Option<Vec<f64>> + 'a;
 /// stages before `late` first: the first of `candidates` to solve, coarse
 /// blocks and small scales first, scaled down by bisection from where it
 /// solves (the late stages kept), then each stage trimmed alone as far as
-/// the others allow, the early ones before the late.
+/// the others allow, the early ones before the late. The late stages'
+/// bisection takes `late_bisection` steps whatever the deadline.
 fn fastest_counts(
     candidates: &[Vec<f64>],
     late: usize,
+    late_bisection: usize,
     deadline: std::time::Instant,
     levels: usize,
     feasible: &Feasible,
@@ -839,10 +864,10 @@ fn fastest_counts(
     // The stages of `part` scaled down together by bisection from `high`,
     // the others as they are.
     let past_deadline = || std::time::Instant::now() > deadline;
-    let bisect = |counts: &mut Vec<usize>, part: std::ops::Range<usize>| {
+    let bisect = |counts: &mut Vec<usize>, part: std::ops::Range<usize>, at_least: usize| {
         let (mut low, mut high) = (0.0, high);
-        for _ in 0..BISECTION_STEPS {
-            if past_deadline() {
+        for step in 0..BISECTION_STEPS {
+            if step >= at_least && past_deadline() {
                 return;
             }
             let middle = 0.5 * (low + high);
@@ -886,9 +911,9 @@ fn fastest_counts(
         }
     };
     // The first cycle first; the late stages after, as time allows.
-    bisect(&mut counts, 0..late);
+    bisect(&mut counts, 0..late, 0);
     trim(&mut counts, 0..late);
-    bisect(&mut counts, late..weights.len());
+    bisect(&mut counts, late..weights.len(), late_bisection);
     trim(&mut counts, late..weights.len());
     Some((counts, level))
 }
@@ -1785,7 +1810,7 @@ mod tests {
                 (c[0] >= 10 && c[1] >= 30 && c[2] >= 5).then(|| usage.clone())
             };
             let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-            fastest_counts(&[vec![100.0; 3]], 3, deadline, 1, &feasible).unwrap();
+            fastest_counts(&[vec![100.0; 3]], 3, 0, deadline, 1, &feasible).unwrap();
             // The bisection scales the equal weights together: its counts
             // are all equal, and a trim changes one stage of them.
             let calls = solved.borrow();
@@ -1804,6 +1829,43 @@ mod tests {
         }
     }
 
+    /// Past the deadline, the late stages still take the bisection steps
+    /// they are owed, the early ones none; and where the first candidate's
+    /// weights find no motion at a scale, the next one's are tried at the
+    /// same scale before a larger one.
+    #[test]
+    fn late_stages_are_bisected_past_the_deadline_and_candidates_tried_in_turn() {
+        let solved = std::cell::RefCell::new(Vec::<Vec<usize>>::new());
+        // Stage 0 early, stages 1 and 2 late; the late ones need 20 steps
+        // together at least.
+        let feasible = |c: &[usize], _: usize| {
+            solved.borrow_mut().push(c.to_vec());
+            (c[0] >= 10 && c[1] + c[2] >= 20).then(|| vec![0.5; 3])
+        };
+        let past = std::time::Instant::now();
+        for owed in [0, 3] {
+            solved.borrow_mut().clear();
+            let (counts, _) =
+                fastest_counts(&[vec![100.0; 3]], 1, owed, past, 1, &feasible).unwrap();
+            assert_eq!(counts[0], 100, "the early stage is left: {counts:?}");
+            // Three steps halve the scale until the counts fail: 50 + 50,
+            // 25 + 25, 13 + 13 solve.
+            let late = if owed == 0 { 200 } else { 26 };
+            assert_eq!(counts[1] + counts[2], late, "{counts:?}");
+            assert_eq!(solved.borrow().len(), 1 + owed, "{:?}", solved.borrow());
+        }
+        // Slack late weights that fail at scale 1, then spare ones that solve.
+        solved.borrow_mut().clear();
+        let candidates = [vec![100.0, 5.0, 5.0], vec![100.0, 100.0, 100.0]];
+        let (counts, _) = fastest_counts(&candidates, 1, 0, past, 1, &feasible).unwrap();
+        assert_eq!(counts, vec![100, 100, 100]);
+        assert_eq!(
+            *solved.borrow(),
+            vec![vec![100, 5, 5], vec![100, 100, 100]],
+            "the spare weights at scale 1 come before the slack ones at 1.5"
+        );
+    }
+
     /// The early stages are shortened first and the late ones after, each
     /// as far as it solves, and no counts are solved twice (an empty part's
     /// bisection once solved the same counts at every step, 7 programs of
@@ -1819,7 +1881,7 @@ mod tests {
         for late in [0, 2, 3] {
             solved.borrow_mut().clear();
             let (counts, level) =
-                fastest_counts(&[vec![100.0; 3]], late, deadline, 1, &feasible).unwrap();
+                fastest_counts(&[vec![100.0; 3]], late, 0, deadline, 1, &feasible).unwrap();
             assert_eq!(level, 0);
             assert!(
                 (10..=11).contains(&counts[0])
