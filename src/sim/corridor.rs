@@ -711,15 +711,15 @@ pub(super) fn corridor_reference(
         ]],
         _ => vec![vec![spared(&whole, None)], vec![per_leg_spared]],
     };
+    let feasible = |c: &[usize], level: usize| solve(c, level).map(|s| s.usage);
+    let late_bisection = match chain.order {
+        ..=LATE_BISECTION_MAX_ORDER => LATE_BISECTION_STEPS,
+        _ => 0,
+    };
     for weights in searches {
         if found.is_some() && std::time::Instant::now() > deadline {
             break;
         }
-        let feasible = |c: &[usize], level: usize| solve(c, level).map(|s| s.usage);
-        let late_bisection = match chain.order {
-            ..=LATE_BISECTION_MAX_ORDER => LATE_BISECTION_STEPS,
-            _ => 0,
-        };
         let Some(counts) = fastest_counts(
             &weights,
             late,

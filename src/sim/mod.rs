@@ -535,14 +535,18 @@ fn corridor_stages(polyline: &Polyline, how: &CorridorMoving) -> corridor::Stage
     )
 }
 
-/// How many stages `how` searches a motion through `polyline`'s corridor
-/// in: searches that drop stages and keep them differ only where the counts
-/// do.
-pub fn stage_count(polyline: &Polyline, how: &CorridorMoving) -> usize {
-    if polyline.corridor.cells.len() < 2 {
-        return 0;
+/// Whether `how`'s search leaves out stages of `polyline`'s corridor that
+/// a search keeping every stage would have (dropping only removes stages,
+/// so the two differ exactly where the counts do).
+pub fn drops_stages(polyline: &Polyline, how: &CorridorMoving) -> bool {
+    if polyline.corridor.cells.len() < 2 || how.dropping == Dropping::KeepEvery {
+        return false;
     }
-    corridor_stages(polyline, how).list.len()
+    let keeping = CorridorMoving {
+        dropping: Dropping::KeepEvery,
+        ..*how
+    };
+    corridor_stages(polyline, how).list.len() < corridor_stages(polyline, &keeping).list.len()
 }
 
 /// The reference of a polyline, moving as asked.

@@ -580,18 +580,9 @@ fn synthesize_judged(
         // same lasso through every stage (a dropped stage can be the room a
         // chain of order two or more needs to turn a corner at speed), and
         // the alternative lassos.
-        let searched_first = Dropping::for_order(problem.order);
-        let stages_with = |dropping| {
-            let how = CorridorMoving {
-                dropping,
-                ..through_corridor
-            };
-            crate::sim::stage_count(&polyline, &how)
-        };
         let keeping_differs = options.motion == MotionKind::Corridor
             && problem.order <= KEEPING_RIVAL_MAX_ORDER
-            && searched_first != Dropping::KeepEvery
-            && stages_with(Dropping::KeepEvery) != stages_with(searched_first);
+            && crate::sim::drops_stages(&polyline, &through_corridor);
         let rivals: Vec<Rival> = keeping_differs
             .then_some(Rival {
                 lasso: None,
@@ -600,7 +591,7 @@ fn synthesize_judged(
             .into_iter()
             .chain((0..alternatives.len()).map(|i| Rival {
                 lasso: Some(i),
-                dropping: searched_first,
+                dropping: through_corridor.dropping,
             }))
             .collect();
         let mut attempted = Ok(None);
