@@ -26,22 +26,6 @@ pub(crate) fn csc(
     CscMatrix::new(rows, cols, colptr, rowval, nzval)
 }
 
-/// How closely a program is solved.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum Accuracy {
-    /// Clarabel's defaults: gaps and residuals to 1e-8, linear systems
-    /// refined to 1e-13.
-    Full,
-    /// Gaps to 1e-6, residuals to 1e-7, linear systems not refined: for
-    /// programs whose answers keep far more room than that (the corridor's
-    /// samples keep a millimetre from every face). Clarabel measures its
-    /// residuals on the problem itself, so `Solved` still means within them.
-    /// A solve takes about 40% less time in the same number of iterations
-    /// with the tolerances alone, and half as long again without refinement
-    /// (dense 069: 1.9 ms a solve, 1.0 ms without, 11.9 and 11.7 iterations).
-    Loose,
-}
-
 /// Minimises `x' P x / 2 + q' x` subject to `A x + s = b`, `s` in `cones`;
 /// the solution only when Clarabel reports `Solved` and it is finite (an
 /// almost-solved answer is not trusted).
@@ -52,19 +36,12 @@ pub(crate) fn solve(
     b: &[f64],
     cones: &[SupportedConeT<f64>],
     max_iter: u32,
-    accuracy: Accuracy,
 ) -> Option<Vec<f64>> {
-    let mut settings = DefaultSettingsBuilder::default()
+    let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(max_iter)
         .build()
         .ok()?;
-    if accuracy == Accuracy::Loose {
-        settings.tol_gap_abs = 1e-6;
-        settings.tol_gap_rel = 1e-6;
-        settings.tol_feas = 1e-7;
-        settings.iterative_refinement_enable = false;
-    }
     let mut solver = DefaultSolver::new(p, q, a, b, cones, settings).ok()?;
     solver.solve();
     let x = &solver.solution.x;
@@ -77,7 +54,7 @@ mod tests {
     use super::*;
 
     /// Minimises `|x|^2 / 2 + q' x` over the simplex `sum x = 1, x >= 0`.
-    fn on_the_simplex(q: &[f64], accuracy: Accuracy) -> Vec<f64> {
+    fn on_the_simplex(q: &[f64]) -> Vec<f64> {
         let n = q.len();
         let mut triplets: Vec<(usize, usize, f64)> = (0..n).map(|k| (0, k, 1.0)).collect();
         triplets.extend((0..n).map(|k| (1 + k, k, -1.0)));
@@ -90,14 +67,13 @@ mod tests {
             SupportedConeT::ZeroConeT(1),
             SupportedConeT::NonnegativeConeT(n),
         ];
-        solve(&p, q, &a, &b, &cones, 100, accuracy).expect("the simplex is not empty")
+        solve(&p, q, &a, &b, &cones, 100).expect("the simplex is not empty")
     }
 
-    /// The loose answer keeps its constraints to 1e-6 and lies within 1e-5
-    /// of the full one (the projection of -q on the simplex, computed here
-    /// by sorting, the oracle).
+    /// The answer keeps its constraints to 1e-8 and lies within 1e-7 of the
+    /// projection of -q on the simplex (computed here by sorting, the oracle).
     #[test]
-    fn a_loose_answer_is_within_its_tolerance_of_the_exact_one() {
+    fn the_answer_is_the_projection_on_the_simplex() {
         let q: Vec<f64> = (0..40)
             .map(|k| ((k * 37 % 23) as f64 - 11.0) / 7.0)
             .collect();
@@ -114,16 +90,14 @@ mod tests {
             }
         }
         let exact: Vec<f64> = q.iter().map(|x| (-x - tau).max(0.0)).collect();
-        for (accuracy, tolerance) in [(Accuracy::Full, 1e-7), (Accuracy::Loose, 1e-5)] {
-            let x = on_the_simplex(&q, accuracy);
-            assert!((x.iter().sum::<f64>() - 1.0).abs() < 1e-6, "{accuracy:?}");
-            assert!(x.iter().all(|&v| v > -1e-6), "{accuracy:?}");
-            let off = x
-                .iter()
-                .zip(&exact)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
-            assert!(off < tolerance, "{accuracy:?}: {off}");
-        }
+        let x = on_the_simplex(&q);
+        assert!((x.iter().sum::<f64>() - 1.0).abs() < 1e-8);
+        assert!(x.iter().all(|&v| v > -1e-8));
+        let off = x
+            .iter()
+            .zip(&exact)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(off < 1e-7, "{off}");
     }
 }

@@ -8,7 +8,7 @@
 //!
 //! with weights `c_k` that are 1 unless the caller counts some legs less.
 
-use crate::sparse::{csc, solve, Accuracy};
+use crate::sparse::{csc, solve};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::SupportedConeT;
 
@@ -129,7 +129,7 @@ pub(crate) fn shortest_path_in(
     for k in 0..n - 1 {
         q[t(k)] = weight(k);
     }
-    let x = solve(&p, &q, &a, &b, &cones, max_iter, Accuracy::Full)?;
+    let x = solve(&p, &q, &a, &b, &cones, max_iter)?;
     Some(
         (0..n)
             .map(|k| (0..d).map(|j| x[w(k, j)]).collect())

@@ -20,8 +20,7 @@
 
 #![allow(non_snake_case)]
 
-use crate::sparse::{csc, solve, Accuracy};
-use clarabel::solver::SupportedConeT;
+use super::axis::{AxisProgram, AxisSolver};
 use nalgebra::{DMatrix, DVector};
 
 use super::{Reference, SearchBudget};
@@ -550,23 +549,25 @@ const LATE_BISECTION_STEPS: usize = 3;
 /// The highest order measured to gain from [`LATE_BISECTION_STEPS`].
 const LATE_BISECTION_MAX_ORDER: usize = 3;
 
-/// Highest order whose programs are solved loosely (see [`Accuracy::Loose`]),
-/// so that the search does more in its budget: on the 64 runs of orders 2
-/// to 6 in mc-small, dense and scale-order, 8 faster by more than 3% and
-/// none slower (geometric mean 0.986). Above it the cycle's closure needs
-/// the full accuracy (scale-order r11-s2 and r12-s2 fell back to blending).
-const LOOSE_MAX_ORDER: usize = 6;
+/// Highest order whose programs the structured interior-point method solves
+/// (see [`AxisSolver::Structured`]), so that the search does more in its
+/// budget: on the 119 realizable runs of mc-small, dense and scale-order, 19
+/// saw every goal sooner by more than 3% and none later, against Clarabel
+/// solving loosely (geometric mean 0.985). Above it Clarabel solves them at
+/// full accuracy, which the cycle's closure needs there (solved loosely,
+/// scale-order r11-s2 and r12-s2 fell back to blending).
+const STRUCTURED_MAX_ORDER: usize = 6;
 
 /// The share of its budget the search of a witness's lasso spends when its
-/// programs are solved loosely: they solve in about half the time, so it
-/// makes about as many solves, and the chain is held for less.
-const LOOSE_BUDGET_SHARE: f64 = 0.5;
+/// programs are solved by the structured method: they solve several times
+/// faster, so it makes as many solves, and the chain is held for less.
+const FAST_BUDGET_SHARE: f64 = 0.5;
 
 /// The budget the search of a witness's lasso through the corridor spends
 /// of `budget`, for a chain of `order`.
 pub fn search_budget(budget: SearchBudget, order: usize) -> SearchBudget {
     match order {
-        ..=LOOSE_MAX_ORDER => budget.scaled(LOOSE_BUDGET_SHARE),
+        ..=STRUCTURED_MAX_ORDER => budget.scaled(FAST_BUDGET_SHARE),
         _ => budget,
     }
 }
@@ -1217,10 +1218,10 @@ fn solve_all(
             u_hi: chain.input.hi[j],
             state_bounds: &blocking.state_bounds,
             cycle_first,
-            accuracy: if r <= LOOSE_MAX_ORDER {
-                Accuracy::Loose
+            solver: if r <= STRUCTURED_MAX_ORDER {
+                AxisSolver::Structured
             } else {
-                Accuracy::Full
+                AxisSolver::Clarabel
             },
         }
         .solve()
@@ -1369,111 +1370,6 @@ fn close_cycle(
         states = next;
     }
     states
-}
-
-/// One axis's linear program over block inputs `u_0..u_(N-1)` and states
-/// `x_1..x_N` at block ends: `x_(k+1) = A_k x_k + B_k u_k`,
-/// `u_lo <= u_k <= u_hi`, `lo_k <= x_(k+1)[0] <= hi_k`,
-/// `|x_k[i]| <= state_bounds[i]`, `x_N = x_P`.
-struct AxisProgram<'a> {
-    /// Per block, its map `(A_k, B_k)`.
-    maps: Vec<(&'a DMatrix<f64>, &'a DVector<f64>)>,
-    x0: &'a [f64],
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    u_lo: f64,
-    u_hi: f64,
-    state_bounds: &'a [f64],
-    cycle_first: usize,
-    accuracy: Accuracy,
-}
-
-impl AxisProgram<'_> {
-    /// The inputs, when Clarabel reports `Solved`.
-    fn solve(&self) -> Option<Vec<f64>> {
-        let n = self.lo.len();
-        let r = self.x0.len();
-        let u = |k: usize| k;
-        // State entry i of sample k (k >= 1).
-        let x = |k: usize, i: usize| n + (k - 1) * r + i;
-        let vars = n + n * r;
-        let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
-        let mut b = Vec::new();
-        let mut row = 0;
-        // Zero cone: dynamics, the cycle's closure, positions fixed on an axis.
-        for (k, (A, B)) in self.maps.iter().enumerate() {
-            for i in 0..r {
-                triplets.push((row, x(k + 1, i), 1.0));
-                triplets.push((row, u(k), -B[i]));
-                let mut rhs = 0.0;
-                for l in 0..r {
-                    let a = A[(i, l)];
-                    if a == 0.0 {
-                        continue;
-                    }
-                    if k == 0 {
-                        rhs += a * self.x0[l];
-                    } else {
-                        triplets.push((row, x(k, l), -a));
-                    }
-                }
-                b.push(rhs);
-                row += 1;
-            }
-        }
-        for i in 0..r {
-            triplets.push((row, x(n, i), 1.0));
-            if self.cycle_first == 0 {
-                b.push(self.x0[i]);
-            } else {
-                triplets.push((row, x(self.cycle_first, i), -1.0));
-                b.push(0.0);
-            }
-            row += 1;
-        }
-        for k in 0..n {
-            if self.lo[k] == self.hi[k] {
-                triplets.push((row, x(k + 1, 0), 1.0));
-                b.push(self.lo[k]);
-                row += 1;
-            }
-        }
-        let zero_rows = row;
-        for k in 0..n {
-            triplets.push((row, u(k), 1.0));
-            b.push(self.u_hi);
-            triplets.push((row + 1, u(k), -1.0));
-            b.push(-self.u_lo);
-            row += 2;
-            if self.lo[k] < self.hi[k] {
-                triplets.push((row, x(k + 1, 0), 1.0));
-                b.push(self.hi[k]);
-                triplets.push((row + 1, x(k + 1, 0), -1.0));
-                b.push(-self.lo[k]);
-                row += 2;
-            }
-            for (i, &bound) in self.state_bounds.iter().enumerate() {
-                if bound.is_finite() {
-                    triplets.push((row, x(k + 1, i), 1.0));
-                    triplets.push((row + 1, x(k + 1, i), -1.0));
-                    b.extend([bound, bound]);
-                    row += 2;
-                }
-            }
-        }
-        let cones = [
-            SupportedConeT::ZeroConeT(zero_rows),
-            SupportedConeT::NonnegativeConeT(row - zero_rows),
-        ];
-        let a = csc(row, vars, &mut triplets);
-        // A small input energy keeps the solution unique and smooth.
-        let mut p_triplets: Vec<(usize, usize, f64)> = (0..n).map(|k| (k, k, 1e-2)).collect();
-        let p = csc(vars, vars, &mut p_triplets);
-        let q = vec![0.0; vars];
-        let mut x = solve(&p, &q, &a, &b, &cones, SOLVER_ITERATIONS, self.accuracy)?;
-        x.truncate(n);
-        Some(x)
-    }
 }
 
 #[cfg(test)]

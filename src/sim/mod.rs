@@ -8,6 +8,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::control::{discretize, input_bound, Gain, Model, Profile};
+mod axis;
 mod corridor;
 
 pub use corridor::{search_budget, Dropping, FreeSpace};
