@@ -56,7 +56,12 @@ impl AxisProgram<'_> {
     pub fn solve(&self) -> Option<Vec<f64>> {
         match self.solver {
             AxisSolver::Clarabel => self.solve_by_clarabel(),
-            AxisSolver::Structured => Structure::of(self)?.solve(),
+            // A program the method does not lay out (an empty range) is
+            // Clarabel's to judge.
+            AxisSolver::Structured => match Structure::of(self) {
+                Some(structure) => structure.solve(),
+                None => self.solve_by_clarabel(),
+            },
         }
     }
 
@@ -147,8 +152,9 @@ impl AxisProgram<'_> {
 }
 
 /// Most iterations of the structured method; a program it has not solved
-/// by then is taken for infeasible (Clarabel's verdict, on the corridor's
-/// programs, came within 7 to 18 iterations either way).
+/// by then is taken for infeasible (on dense 007's programs, Clarabel's
+/// verdicts came within 7 to 18 iterations, and this method's solutions
+/// within 9 to 17).
 const MAX_ITERATIONS: usize = 40;
 
 /// The residual of the equalities deemed met, against the program's scale.
@@ -202,7 +208,8 @@ struct Direction {
 }
 
 impl Structure {
-    /// `None` when the bounds are empty or the input's range is a point.
+    /// `None` when some variable's range is empty or a point (but a
+    /// position's, which is fixed by an equality).
     fn of(program: &AxisProgram) -> Option<Structure> {
         let n = program.lo.len();
         let r = program.x0.len();

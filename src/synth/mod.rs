@@ -774,10 +774,14 @@ pub const CORRIDOR_MARGIN: f64 = 1e-3;
 
 /// Time the corridor search may spend improving a motion it has found: it
 /// is spent holding the chain at rest, so beyond this it costs more than
-/// it saves (half of it made the dense runs slower, twice as much no faster).
+/// it saves. With the structured solver, 0.6 of the budget that suited
+/// Clarabel (150 ms and 0.02) holds the chains of orders 2 and 3 in
+/// mc-small and dense 0.30 s on average instead of 0.43 s, and they see
+/// every goal sooner by a geometric mean of 0.992 (54 runs; ten times the
+/// budget shortens their motions by 1.6% and holds them 0.9 s).
 pub const CORRIDOR_BUDGET: SearchBudget = SearchBudget {
-    floor: std::time::Duration::from_millis(150),
-    share: 0.02,
+    floor: std::time::Duration::from_millis(90),
+    share: 0.012,
 };
 
 /// The share of the search budget a first-order chain's search gets: its
