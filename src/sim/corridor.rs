@@ -553,9 +553,11 @@ const LATE_BISECTION_MAX_ORDER: usize = 3;
 /// (see [`AxisSolver::Structured`]), so that the search does more in its
 /// budget: on the 119 realizable runs of mc-small, dense and scale-order, 19
 /// saw every goal sooner by more than 3% and none later, against Clarabel
-/// solving loosely (geometric mean 0.985). Above it Clarabel solves them at
-/// full accuracy, which the cycle's closure needs there (solved loosely,
-/// scale-order r11-s2 and r12-s2 fell back to blending).
+/// solving loosely (geometric mean 0.985). Up to it, its verdict was
+/// Clarabel's (at full accuracy) on all 8 317 programs of 66 runs; above
+/// it, on scale-order r07 to r12, they differed on up to 42 programs a run
+/// and r12-s3 fell back to blending (its derivatives span too many decades
+/// unscaled), so Clarabel solves those at full accuracy.
 const STRUCTURED_MAX_ORDER: usize = 6;
 
 /// The share of its budget the search of a witness's lasso spends when its
