@@ -59,7 +59,10 @@ impl AxisProgram<'_> {
             // A program the method does not lay out (an empty range) is
             // Clarabel's to judge.
             AxisSolver::Structured => match Structure::of(self) {
-                Some(structure) => structure.solve(),
+                Some(structure) => match structure.solve() {
+                    Outcome::Solved(u) => Some(u),
+                    Outcome::Infeasible | Outcome::Undecided => None,
+                },
                 None => self.solve_by_clarabel(),
             },
         }
@@ -172,6 +175,9 @@ const CERTIFICATE_SIZE: f64 = 1e3;
 /// Terms of a certificate deemed zero, and the margin it must clear, against its size.
 const CERTIFICATE_TOLERANCE: f64 = 1e-8;
 
+/// The shortest step the method goes on from.
+const SMALLEST_STEP: f64 = 1e-10;
+
 /// Share of the way to a bound a step goes at most.
 const STEP_SHARE: f64 = 0.99;
 
@@ -199,6 +205,17 @@ struct Factors {
     p: Vec<f64>,
     s: Vec<f64>,
     k: Vec<f64>,
+}
+
+/// How the structured method ends.
+#[derive(Debug)]
+enum Outcome {
+    /// Within its tolerances: the inputs.
+    Solved(Vec<f64>),
+    /// Proven infeasible by a Farkas certificate.
+    Infeasible,
+    /// Neither, within its iterations (or a numerical failure).
+    Undecided,
 }
 
 /// A Newton direction: the variables' and the model's multipliers'.
@@ -475,9 +492,13 @@ impl Structure {
     }
 
     /// The primal-dual interior-point method (Mehrotra's predictor and
-    /// corrector, from the bounds' middles): the inputs, when it meets its
-    /// tolerances within its iterations.
-    fn solve(&self) -> Option<Vec<f64>> {
+    /// corrector, from the bounds' middles).
+    fn solve(&self) -> Outcome {
+        self.iterate().unwrap_or(Outcome::Undecided)
+    }
+
+    /// The iterations of [`Structure::solve`]; `None` on a numerical failure.
+    fn iterate(&self) -> Option<Outcome> {
         let (n, vars) = (self.n, self.lo.len());
         let m = self.equalities.len();
         let bounded: Vec<usize> = (0..vars)
@@ -565,10 +586,13 @@ impl Structure {
                 && worst(&dual) <= DUAL_TOLERANCE * (1.0 + multipliers)
                 && gap <= GAP_TOLERANCE
             {
-                return Some(z[..n].to_vec());
+                return Some(Outcome::Solved(z[..n].to_vec()));
             }
-            if !(primal.is_finite() && gap.is_finite()) || self.proves_infeasible(&lambda, &mu) {
+            if !(primal.is_finite() && gap.is_finite()) {
                 return None;
+            }
+            if self.proves_infeasible(&lambda, &mu) {
+                return Some(Outcome::Infeasible);
             }
             // The Hessian with the bounds' barrier terms.
             let mut h = vec![0.0; vars];
@@ -719,6 +743,11 @@ impl Structure {
             let (step, dmu) = direct(&t_lo, &t_hi)?;
             let (dl, dh) = multipliers(&step.z, &t_lo, &t_hi);
             let alpha = (STEP_SHARE * longest(&step.z, &dl, &dh)).min(1.0);
+            // Jammed against its bounds (an infeasible program the
+            // certificate has not caught): no step will free it.
+            if alpha.is_nan() || alpha < SMALLEST_STEP {
+                return Some(Outcome::Undecided);
+            }
             for v in 0..vars {
                 z[v] += alpha * step.z[v];
                 w_lo[v] += alpha * dl[v];
@@ -731,7 +760,7 @@ impl Structure {
                 *y += alpha * d;
             }
         }
-        None
+        Some(Outcome::Undecided)
     }
 }
 
@@ -869,8 +898,8 @@ mod tests {
         /// infeasible with them moved out by 1e-4, so does the structured
         /// method. Whatever it solves holds: inputs in U, positions within
         /// their bounds and the cycle closed (to 1e-6, simulated here), and
-        /// its input's norm is that of Clarabel's optimum (to 1e-3 of it, plus
-        /// 1e-4: the least energy).
+        /// its energy is that of Clarabel's optimum (to 1e-3 of it, plus
+        /// Clarabel's own tolerance).
         #[test]
         fn the_structured_method_agrees_with_clarabel(case in case()) {
             let maps = maps(&case);
@@ -905,9 +934,11 @@ mod tests {
                 };
                 prop_assert!((&x[x.len() - 1] - first).amax() <= 1e-6, "the cycle closes");
                 if let Some(theirs) = exact {
-                    let norm = |u: &[f64]| u.iter().map(|v| v * v).sum::<f64>().sqrt();
-                    let (e, t) = (norm(&u), norm(&theirs));
-                    prop_assert!((e - t).abs() <= 1e-3 * t + 1e-4, "input norm {e} against {t}");
+                    // Clarabel's objective, ENERGY / 2 times this, is within
+                    // 1e-8 of its optimum (its absolute gap): 2e-6 here.
+                    let energy = |u: &[f64]| u.iter().map(|v| v * v).sum::<f64>();
+                    let (e, t) = (energy(&u), energy(&theirs));
+                    prop_assert!((e - t).abs() <= 1e-3 * t + 4e-6, "energy {e} against {t}");
                 }
             }
         }
