@@ -200,9 +200,11 @@ struct Structure {
 }
 
 /// The Riccati recursion's factors for one Hessian: per block `k`, the
-/// value's Hessian `P_(k+1)` after it, `S_k` and the feedback `K_k`.
+/// value's Hessian `P_(k+1)` after it, `P_(k+1) B_k`, `S_k` and the
+/// feedback `K_k`.
 struct Factors {
     p: Vec<f64>,
+    pb: Vec<f64>,
     s: Vec<f64>,
     k: Vec<f64>,
 }
@@ -320,8 +322,14 @@ impl Structure {
         out
     }
 
-    /// Adds `E' lambda` (the model rows' transpose) to `out`.
-    fn add_model_transpose(&self, lambda: &[f64], out: &mut [f64]) {
+    /// Adds `E' lambda + G' mu` to `out`: the model rows' and the other
+    /// equalities' transposes, with their multipliers.
+    fn add_transpose(&self, lambda: &[f64], mu: &[f64], out: &mut [f64]) {
+        for ((terms, _), &y) in self.equalities.iter().zip(mu) {
+            for &(v, c) in terms {
+                out[v] += c * y;
+            }
+        }
         let (n, r) = (self.n, self.r);
         for k in 0..n {
             let l = &lambda[k * r..(k + 1) * r];
@@ -342,6 +350,7 @@ impl Structure {
     fn factor(&self, h: &[f64]) -> Option<Factors> {
         let (n, r) = (self.n, self.r);
         let mut p = vec![0.0; n * r * r];
+        let mut pbs = vec![0.0; n * r];
         let mut s = vec![0.0; n];
         let mut gain = vec![0.0; n * r];
         // The value's Hessian after the last block: the last state's own.
@@ -368,6 +377,7 @@ impl Structure {
                 gain[k * r + m] = -apb[m] / sk;
             }
             p[k * r * r..(k + 1) * r * r].copy_from_slice(&next);
+            pbs[k * r..(k + 1) * r].copy_from_slice(&pb);
             s[k] = sk;
             if k == 0 {
                 break;
@@ -388,7 +398,12 @@ impl Structure {
                 next[i * r + i] += h[self.x(k, i)];
             }
         }
-        Some(Factors { p, s, k: gain })
+        Some(Factors {
+            p,
+            pb: pbs,
+            s,
+            k: gain,
+        })
     }
 
     /// The solution of `H dz + E' dlambda = rz`, `E dz = re` (the model
@@ -415,8 +430,8 @@ impl Structure {
                 break;
             }
             // p_k = q_k + A' (P (B kappa + e) + p).
-            for i in 0..r {
-                h[i] += kappa[k] * (0..r).map(|l| p[i * r + l] * b[l]).sum::<f64>();
+            for (h, pb) in h.iter_mut().zip(&f.pb[k * r..(k + 1) * r]) {
+                *h += kappa[k] * pb;
             }
             for m in 0..r {
                 next[m] = -rz[self.x(k, m)] + (0..r).map(|i| a[i * r + m] * h[i]).sum::<f64>();
@@ -457,21 +472,16 @@ impl Structure {
             return false;
         }
         let mut g = vec![0.0; self.lo.len()];
-        self.add_model_transpose(lambda, &mut g);
-        // The model's right side: only the first block's, A_0 x0.
+        self.add_transpose(lambda, mu, &mut g);
+        // The model's right side is only the first block's, A_0 x0.
         let r = self.r;
-        let mut right: f64 = (0..r)
+        let right: f64 = (0..r)
             .map(|i| {
                 let row = &self.a[i * r..(i + 1) * r];
                 lambda[i] * row.iter().zip(&self.x0).map(|(a, x)| a * x).sum::<f64>()
             })
+            .chain(self.equalities.iter().zip(mu).map(|((_, rhs), y)| y * rhs))
             .sum();
-        for ((terms, rhs), &y) in self.equalities.iter().zip(mu) {
-            for &(v, c) in terms {
-                g[v] += c * y;
-            }
-            right += y * rhs;
-        }
         let (mut least, mut most) = (0.0, 0.0);
         for (v, &gv) in g.iter().enumerate() {
             let (lo, hi) = (self.lo[v] * gv, self.hi[v] * gv);
@@ -538,52 +548,57 @@ impl Structure {
                 .filter(|v| v.is_finite())
                 .fold(0.0f64, |s, v| s.max(v.abs()));
         let slacks = |z: &[f64], v: usize| (z[v] - self.lo[v], self.hi[v] - z[v]);
+        // An equality's left side at `z`.
+        let apply = |terms: &[(usize, f64)], z: &[f64]| -> f64 {
+            terms.iter().map(|&(v, c)| c * z[v]).sum()
+        };
         for _ in 0..MAX_ITERATIONS {
             let model = self.model_residual(&z);
             let equal: Vec<f64> = self
                 .equalities
                 .iter()
-                .map(|(terms, rhs)| terms.iter().map(|&(v, c)| c * z[v]).sum::<f64>() - rhs)
+                .map(|(terms, rhs)| apply(terms, &z) - rhs)
                 .collect();
             let mut dual = vec![0.0; vars];
             for k in 0..n {
                 dual[k] = ENERGY * z[k];
             }
-            self.add_model_transpose(&lambda, &mut dual);
-            for ((terms, _), &y) in self.equalities.iter().zip(&mu) {
-                for &(v, c) in terms {
-                    dual[v] += c * y;
-                }
-            }
+            self.add_transpose(&lambda, &mu, &mut dual);
             for &v in &bounded {
                 dual[v] += w_hi[v] - w_lo[v];
             }
-            let gap = bounded
-                .iter()
-                .map(|&v| {
-                    let (sl, sh) = slacks(&z, v);
-                    let lo = if self.lo[v].is_finite() {
-                        sl * w_lo[v]
-                    } else {
-                        0.0
-                    };
-                    let hi = if self.hi[v].is_finite() {
-                        sh * w_hi[v]
-                    } else {
-                        0.0
-                    };
-                    lo + hi
-                })
-                .sum::<f64>()
-                / sides;
+            // The mean complementarity a step `alpha` along (d, dl, dh) reaches.
+            let complementarity = |alpha: f64, d: &[f64], dl: &[f64], dh: &[f64]| {
+                bounded
+                    .iter()
+                    .map(|&v| {
+                        let (sl, sh) = slacks(&z, v);
+                        let step = alpha * d[v];
+                        let lo = if self.lo[v].is_finite() {
+                            (sl + step) * (w_lo[v] + alpha * dl[v])
+                        } else {
+                            0.0
+                        };
+                        let hi = if self.hi[v].is_finite() {
+                            (sh - step) * (w_hi[v] + alpha * dh[v])
+                        } else {
+                            0.0
+                        };
+                        lo + hi
+                    })
+                    .sum::<f64>()
+                    / sides
+            };
+            let zero = vec![0.0; vars];
+            let gap = complementarity(0.0, &zero, &zero, &zero);
             let worst = |r: &[f64]| r.iter().fold(0.0f64, |s, v| s.max(v.abs()));
             let primal = worst(&model).max(worst(&equal));
-            let multipliers = worst(&lambda)
+            let largest_multiplier = worst(&lambda)
                 .max(worst(&mu))
                 .max(worst(&w_lo))
                 .max(worst(&w_hi));
             if primal <= PRIMAL_TOLERANCE * scale
-                && worst(&dual) <= DUAL_TOLERANCE * (1.0 + multipliers)
+                && worst(&dual) <= DUAL_TOLERANCE * (1.0 + largest_multiplier)
                 && gap <= GAP_TOLERANCE
             {
                 return Some(Outcome::Solved(z[..n].to_vec()));
@@ -621,9 +636,6 @@ impl Structure {
                     self.solve_model(&factors, &rz, &zero_model)
                 })
                 .collect();
-            let apply = |terms: &[(usize, f64)], z: &[f64]| -> f64 {
-                terms.iter().map(|&(v, c)| c * z[v]).sum()
-            };
             let mut schur = DMatrix::<f64>::zeros(m, m);
             for (i, (terms, _)) in self.equalities.iter().enumerate() {
                 for (j, d) in bordered.iter().enumerate() {
@@ -672,20 +684,21 @@ impl Structure {
                 }
             };
             // The bounds' multipliers' directions, given the variables'.
-            let multipliers = |d: &[f64], t_lo: &[f64], t_hi: &[f64]| -> (Vec<f64>, Vec<f64>) {
-                let mut dl = vec![0.0; vars];
-                let mut dh = vec![0.0; vars];
-                for &v in &bounded {
-                    let (sl, sh) = slacks(&z, v);
-                    if self.lo[v].is_finite() {
-                        dl[v] = (t_lo[v] - sl * w_lo[v] - w_lo[v] * d[v]) / sl;
+            let bound_directions =
+                |d: &[f64], t_lo: &[f64], t_hi: &[f64]| -> (Vec<f64>, Vec<f64>) {
+                    let mut dl = vec![0.0; vars];
+                    let mut dh = vec![0.0; vars];
+                    for &v in &bounded {
+                        let (sl, sh) = slacks(&z, v);
+                        if self.lo[v].is_finite() {
+                            dl[v] = (t_lo[v] - sl * w_lo[v] - w_lo[v] * d[v]) / sl;
+                        }
+                        if self.hi[v].is_finite() {
+                            dh[v] = (t_hi[v] - sh * w_hi[v] + w_hi[v] * d[v]) / sh;
+                        }
                     }
-                    if self.hi[v].is_finite() {
-                        dh[v] = (t_hi[v] - sh * w_hi[v] + w_hi[v] * d[v]) / sh;
-                    }
-                }
-                (dl, dh)
-            };
+                    (dl, dh)
+                };
             // The longest step in [0, 1] keeping slacks and multipliers positive.
             let longest = |d: &[f64], dl: &[f64], dh: &[f64]| -> f64 {
                 let mut alpha = 1.0f64;
@@ -710,29 +723,10 @@ impl Structure {
                 }
                 alpha
             };
-            let zero = vec![0.0; vars];
             let (affine, _) = direct(&zero, &zero)?;
-            let (al, ah) = multipliers(&affine.z, &zero, &zero);
+            let (al, ah) = bound_directions(&affine.z, &zero, &zero);
             let alpha = longest(&affine.z, &al, &ah);
-            let affine_gap = bounded
-                .iter()
-                .map(|&v| {
-                    let (sl, sh) = slacks(&z, v);
-                    let step = alpha * affine.z[v];
-                    let lo = if self.lo[v].is_finite() {
-                        (sl + step) * (w_lo[v] + alpha * al[v])
-                    } else {
-                        0.0
-                    };
-                    let hi = if self.hi[v].is_finite() {
-                        (sh - step) * (w_hi[v] + alpha * ah[v])
-                    } else {
-                        0.0
-                    };
-                    lo + hi
-                })
-                .sum::<f64>()
-                / sides;
+            let affine_gap = complementarity(alpha, &affine.z, &al, &ah);
             let sigma = (affine_gap / gap).clamp(0.0, 1.0).powi(3);
             let mut t_lo = vec![0.0; vars];
             let mut t_hi = vec![0.0; vars];
@@ -741,7 +735,7 @@ impl Structure {
                 t_hi[v] = sigma * gap + affine.z[v] * ah[v];
             }
             let (step, dmu) = direct(&t_lo, &t_hi)?;
-            let (dl, dh) = multipliers(&step.z, &t_lo, &t_hi);
+            let (dl, dh) = bound_directions(&step.z, &t_lo, &t_hi);
             let alpha = (STEP_SHARE * longest(&step.z, &dl, &dh)).min(1.0);
             // Jammed against its bounds (an infeasible program the
             // certificate has not caught): no step will free it.
