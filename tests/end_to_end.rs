@@ -405,3 +405,32 @@ fn a_chain_of_order_three_turns_a_corner_through_its_own_stage_when_sooner() {
     let seen = seen_after_the_hold("dense-090.json", &options);
     assert!(seen < 5.8, "the goal seen {seen} s after the hold");
 }
+
+/// mc-small 018 (order 2, eight goals in 3-D). The first search spends its
+/// time on the first cycle: the stages after its last visit begin with
+/// time to spare and are shortened last, and each pass of the cycle lasted
+/// 22.0 to 29.0 s over four runs. Searched again on its own while the first
+/// pass runs, from the state where that pass began, the cycle took 18.0 to
+/// 20.8 s (19.2 s with the budget below). Every pass after the first runs it, so the periodic part of the
+/// run begins once the first pass is over, after every goal was first seen.
+#[test]
+fn the_cycle_after_the_first_pass_is_searched_again_on_its_own() {
+    let path = common::data().join("instances/mc-small/018.json");
+    let src = std::fs::read_to_string(&path).unwrap();
+    let p = spec::parse_any("018.json", &src, spec::detect_format(&path, &src)).unwrap();
+    let options = SynthOptions {
+        search_budget: chainsynth::sim::SearchBudget {
+            floor: std::time::Duration::from_secs(2),
+            share: 0.0,
+        },
+        ..SynthOptions::default()
+    };
+    let run = synthesize(&p, &options);
+    assert!(run.verified(), "{:?}", run.failure);
+    let dt = p.period.expect("the instance has a period");
+    let starts = &run.trajectory.as_ref().unwrap().cycle_starts;
+    let seen = run.check.unwrap().all_visited_at;
+    assert!(starts[0] as f64 * dt > seen[0], "{starts:?} {seen:?}");
+    let period = (starts[1] - starts[0]) as f64 * dt;
+    assert!(period < 21.9, "each pass after the first takes {period} s");
+}

@@ -577,12 +577,24 @@ pub fn search_budget(budget: SearchBudget, order: usize) -> SearchBudget {
 /// Solver iterations per program.
 const SOLVER_ITERATIONS: u32 = 60;
 
-/// The prefix and cycle references of the fastest motion found through the
-/// stages, or `None` when none was found within the limits.
-pub(super) fn corridor_reference(
-    corridor: &Stages,
-    chain: &Chain,
-) -> Option<(Reference, Reference)> {
+/// A motion found through the stages.
+pub(super) struct Found {
+    pub prefix: Reference,
+    pub cycle: Reference,
+    /// Steps per stage after the start's.
+    pub steps: Vec<usize>,
+}
+
+/// The fastest motion found through the stages, or `None` when none was
+/// found within the limits.
+pub(super) fn corridor_reference(corridor: &Stages, chain: &Chain) -> Option<Found> {
+    search(corridor, chain, None)
+}
+
+/// [`corridor_reference`], its time shared out as `seed` (steps per stage
+/// after the start's) when given, else from the shortest polyline through
+/// the stages' exits.
+fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Found> {
     let (stages, cycle_start) = (&corridor.list[..], corridor.cycle_start);
     let began = std::time::Instant::now();
     if stages.len() < 2 || chain.order > MAX_ORDER {
@@ -620,46 +632,12 @@ pub(super) fn corridor_reference(
         },
         SOLVER_ITERATIONS,
     )?;
-    let legs: Vec<f64> = corners
-        .windows(2)
-        .map(|w| max_axis_distance(&w[0], &w[1]))
-        .collect();
-    let single = |length: f64| {
-        Profile::within(length, bound, chain.order, chain.dt, MAX_PLANNED_SAMPLES)
-            .map_or(f64::INFINITY, |p| p.steps() as f64)
+    let single = |length: f64| rest_to_rest_steps(length, bound, chain);
+    let seeded = seed.is_some();
+    let (per_leg, whole) = match seed {
+        Some(seed) => (seed.clone(), seed),
+        None => shared_out(stages, cycle_start, &corners, bound, chain),
     };
-    // Two ways to share out time: rest to rest on every leg (always
-    // feasible in the stage boxes, before shrinking), and per axis one
-    // rest-to-rest move along each run of corners in which that axis does
-    // not turn back, timed where it passes each corner, a leg taking as long
-    // as its slowest axis (no stops but where some axis turns back).
-    let mut per_leg: Vec<f64> = legs
-        .iter()
-        .map(|&l| if l == 0.0 { 1.0 } else { single(l) })
-        .collect();
-    let mut whole = vec![1.0f64; legs.len()];
-    for part in [0..cycle_start, cycle_start..legs.len()] {
-        for j in 0..d {
-            let steps: Vec<f64> = monotone_runs(&corners, part.clone(), j)
-                .into_iter()
-                .flat_map(|run| along_one_move(&run, bound, chain))
-                .collect();
-            for (w, s) in whole[part.clone()].iter_mut().zip(steps) {
-                *w = w.max(s);
-            }
-        }
-    }
-    // Every sample of a face's stage lies on the face, so the way to a face
-    // is made in the stage before it: its time goes there.
-    for weights in [&mut whole, &mut per_leg] {
-        for s in 2..stages.len() {
-            let inner = &stages[s].inner;
-            if (0..inner.dims()).any(|j| inner.lo[j] == inner.hi[j]) {
-                weights[s - 2] += weights[s - 1] - 1.0;
-                weights[s - 1] = 1.0;
-            }
-        }
-    }
     // The search's time is spent holding the chain at rest, so a long
     // motion is worth more of it: up to a share of the motion's own time
     // (without the spare).
@@ -702,6 +680,7 @@ pub(super) fn corridor_reference(
     let mut found: Option<(Vec<usize>, usize)> = None;
     // Each search is given its weights, tried in turn at each scale.
     let searches = match chain.order {
+        _ if seeded => vec![vec![whole.clone()]],
         // At r = 1 a leg at full speed takes its length and no more:
         // `whole`, rounded where each axis's run passes a corner, gives some
         // legs fewer steps than that (dense 098: no motion at scale 1, the
@@ -742,9 +721,112 @@ pub(super) fn corridor_reference(
             found = Some(counts);
         }
     }
-    found
-        .and_then(|(counts, level)| solve(&counts, level))
-        .map(|s| (s.prefix, s.cycle))
+    let (steps, level) = found?;
+    solve(&steps, level).map(|s| Found {
+        prefix: s.prefix,
+        cycle: s.cycle,
+        steps,
+    })
+}
+
+/// Steps of the fastest rest-to-rest move of `length` within `bound`.
+fn rest_to_rest_steps(length: f64, bound: f64, chain: &Chain) -> f64 {
+    Profile::within(length, bound, chain.order, chain.dt, MAX_PLANNED_SAMPLES)
+        .map_or(f64::INFINITY, |p| p.steps() as f64)
+}
+
+/// Two ways to share out time per leg of the corners' polyline through
+/// the stages' exits: rest to rest on every leg (always feasible in the
+/// stage boxes, before shrinking), and per axis one rest-to-rest move along
+/// each run of corners in which that axis does not turn back, timed where
+/// it passes each corner, a leg taking as long as its slowest axis (no
+/// stops but where some axis turns back). Steps per leg, in that order.
+fn shared_out(
+    stages: &[Stage],
+    cycle_start: usize,
+    corners: &[Vec<f64>],
+    bound: f64,
+    chain: &Chain,
+) -> (Vec<f64>, Vec<f64>) {
+    let d = chain.input.dims();
+    let legs = corners.len() - 1;
+    let mut per_leg: Vec<f64> = corners
+        .windows(2)
+        .map(|w| match max_axis_distance(&w[0], &w[1]) {
+            0.0 => 1.0,
+            l => rest_to_rest_steps(l, bound, chain),
+        })
+        .collect();
+    let mut whole = vec![1.0f64; legs];
+    for part in [0..cycle_start, cycle_start..legs] {
+        for j in 0..d {
+            let steps: Vec<f64> = monotone_runs(corners, part.clone(), j)
+                .into_iter()
+                .flat_map(|run| along_one_move(&run, bound, chain))
+                .collect();
+            for (w, s) in whole[part.clone()].iter_mut().zip(steps) {
+                *w = w.max(s);
+            }
+        }
+    }
+    // Every sample of a face's stage lies on the face, so the way to a face
+    // is made in the stage before it: its time goes there.
+    for weights in [&mut whole, &mut per_leg] {
+        for s in 2..stages.len() {
+            let inner = &stages[s].inner;
+            if (0..inner.dims()).any(|j| inner.lo[j] == inner.hi[j]) {
+                weights[s - 2] += weights[s - 1] - 1.0;
+                weights[s - 1] = 1.0;
+            }
+        }
+    }
+    (per_leg, whole)
+}
+
+/// The cycle searched again on its own, as every cycle after the first
+/// runs it: from its first state (`chain.init`, the state where the first
+/// pass of `corridor`'s cycle began) through the cycle's stages back to that
+/// state, every stage counted alike, from the `steps` per stage the first
+/// search found. The first search spends its time on the
+/// first cycle, whose late stages begin with time to spare and are
+/// shortened last; here none is late. `None` when the cycle begins at the
+/// start (it is searched so already) or no motion is found.
+pub(super) fn periodic_cycle(
+    corridor: &Stages,
+    chain: &Chain,
+    steps: &[usize],
+) -> Option<Reference> {
+    let cycle_start = corridor.cycle_start;
+    if cycle_start == 0
+        || cycle_start >= corridor.list.len()
+        || steps.len() + 1 != corridor.list.len()
+    {
+        return None;
+    }
+    // The first state is the first sample of the cycle's first stage (a
+    // single step begins every stage): that stage is the start's, and its
+    // later samples, if any, are the first leg's. The first pass's steps
+    // seed the search: they solved.
+    let first = &corridor.list[cycle_start];
+    let later = steps[cycle_start - 1] - 1;
+    let mut list = vec![first.clone()];
+    let mut seed = vec![];
+    if later > 0 {
+        // Its first sample has been made: its entry bounds no other.
+        list.push(Stage {
+            entry: first.inner.clone(),
+            ..first.clone()
+        });
+        seed.push(later as f64);
+    }
+    list.extend(corridor.list[cycle_start + 1..].iter().cloned());
+    seed.extend(steps[cycle_start..].iter().map(|&n| n as f64));
+    let own = Stages {
+        all_visited: list.len(),
+        list,
+        cycle_start: 0,
+    };
+    search(&own, chain, Some(seed)).map(|found| found.cycle)
 }
 
 /// The legs `part` of the corners' polyline split into runs in which axis
@@ -1180,11 +1262,12 @@ fn solve_all(
     blocking: &Blocking,
     chain: &Chain,
 ) -> Option<Solved> {
-    // Under forward Euler the position moves only from the r-th sample on:
-    // a start outside the first stage's box (on its cell's boundary) keeps
-    // the samples until then in the start's own stage.
-    let start = &chain.init[..chain.input.dims()];
-    let held = if chain.model == Model::Euler && !stages[1].inner.contains(start) {
+    // Under forward Euler a chain at rest moves its position only from the
+    // r-th sample on: a start outside the first stage's box (on its cell's
+    // boundary) keeps the samples until then in the start's own stage.
+    let (start, derivatives) = chain.init.split_at(chain.input.dims());
+    let at_rest = derivatives.iter().all(|&v| v == 0.0);
+    let held = if chain.model == Model::Euler && at_rest && !stages[1].inner.contains(start) {
         chain.order - 1
     } else {
         0
@@ -1607,7 +1690,8 @@ mod tests {
             blocking.lengths
         );
         assert!(blocking.lengths[1] > 1 && blocking.lengths[3] > 1);
-        let (prefix, cycle) = corridor_reference(&unvisited(stages, 4), &chain).expect("a motion");
+        let Found { prefix, cycle, .. } =
+            corridor_reference(&unvisited(stages, 4), &chain).expect("a motion");
         let corridor = [&left, &slot, &right];
         for x in prefix.states.iter().chain(&cycle.states) {
             assert!(
@@ -1682,7 +1766,7 @@ mod tests {
         );
         let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
         let chain = double_integrator(&init, &input, 0.02);
-        let (prefix, cycle) = corridor_reference(&grown, &chain).expect("a motion");
+        let Found { prefix, cycle, .. } = corridor_reference(&grown, &chain).expect("a motion");
         let arrival = prefix
             .states
             .iter()
@@ -1811,7 +1895,8 @@ mod tests {
         ];
         let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
         let chain = double_integrator(&init, &input, 0.05);
-        let (prefix, cycle) = corridor_reference(&unvisited(stages, 2), &chain).expect("a motion");
+        let Found { prefix, cycle, .. } =
+            corridor_reference(&unvisited(stages, 2), &chain).expect("a motion");
         let states: Vec<&Vec<f64>> = prefix.states.iter().chain(&cycle.states).collect();
         assert!(states.iter().all(|x| square.contains(&x[..2])));
         assert!(prefix
@@ -1840,6 +1925,59 @@ mod tests {
         assert!(
             (reached as f64) * 0.05 < 2.0 * (4.0f64 / 0.95).sqrt(),
             "{reached}"
+        );
+    }
+
+    /// The cycle searched again on its own begins at the first pass's first
+    /// state and closes back on it, keeps its samples and inputs in the
+    /// stages' boxes and U, passes through the goal, and is no longer than
+    /// the first pass, whose stages after the visit began with time to
+    /// spare.
+    #[test]
+    fn the_cycle_searched_on_its_own_closes_on_the_first_pass_state() {
+        let square = boxed(&[-1.0, -1.0], &[6.0, 1.0]);
+        let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
+        let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
+        let corridor = Stages {
+            list: vec![
+                stage(&start, Some(&square)),
+                stage(&square, Some(&goal)),
+                stage(&goal, Some(&square)),
+                stage(&square, Some(&goal)),
+                stage(&goal, None),
+            ],
+            cycle_start: 2,
+            all_visited: 3,
+        };
+        let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
+        let chain = double_integrator(&init, &input, 0.05);
+        let first = corridor_reference(&corridor, &chain).expect("a motion");
+        let first_pass = first.cycle;
+        let from = first_pass.states[0].clone();
+        let again = Chain {
+            init: &from,
+            ..double_integrator(&init, &input, 0.05)
+        };
+        let cycle = periodic_cycle(&corridor, &again, &first.steps).expect("a cycle");
+        assert_eq!(cycle.states[0], from);
+        assert!(cycle.states.iter().all(|x| square.contains(&x[..2])));
+        assert!(cycle.inputs.iter().all(|u| input.contains(u)));
+        assert!(cycle.states.iter().any(|x| goal.contains(&x[..2])));
+        let (A, B) = discretize(2, 0.05, Model::Euler);
+        let after = run_from(&from, &cycle.inputs, &A, &B);
+        let gap = after
+            .last()
+            .unwrap()
+            .iter()
+            .zip(&from)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(gap < 1e-6, "{gap}");
+        assert!(
+            cycle.states.len() <= first_pass.states.len(),
+            "{} against {}",
+            cycle.states.len(),
+            first_pass.states.len()
         );
     }
 }

@@ -101,6 +101,7 @@ pub fn sample_bytes(d: usize, order: usize) -> usize {
 
 /// The reference for one polyline: per step, the position offset, its
 /// derivatives and the feed-forward input, all as d-by-r data.
+#[derive(Clone)]
 struct Reference {
     /// Per step: reference state in the benchmark layout.
     states: Vec<Vec<f64>>,
@@ -515,13 +516,95 @@ pub struct Motion {
     cycle: Reference,
     /// Where the run rests when the cycle is empty.
     rest: Vec<f64>,
+    /// Steps per stage after the start's, for a motion found through the
+    /// corridor with its cycle as found (else empty).
+    stage_steps: Vec<usize>,
 }
 
 impl Motion {
+    /// A motion that rests at `point` (for tests of its callers).
+    #[cfg(test)]
+    pub(crate) fn resting(point: Vec<f64>) -> Motion {
+        let empty = || Reference {
+            states: vec![],
+            inputs: vec![],
+        };
+        Motion {
+            prefix: empty(),
+            cycle: empty(),
+            rest: point,
+            stage_steps: vec![],
+        }
+    }
+
     /// Seconds until the first cycle has been run once.
     pub fn first_cycle_seconds(&self, dt: f64) -> f64 {
         (self.prefix.states.len() + self.cycle.states.len()) as f64 * dt
     }
+}
+
+/// The input a motion through the corridor may use. Without disturbances
+/// the tracking error stays at rounding, so the program may use all of U;
+/// with them, the share leaves feedback room.
+fn corridor_input(input: &BoxRegion, options: &SimOptions) -> BoxRegion {
+    let share = if options.disturbance == 0.0 {
+        // A hair inside U: closing the cycle exactly moves inputs by the
+        // program's tolerance.
+        1.0 - 1e-6
+    } else {
+        options.input_share
+    };
+    BoxRegion::new(
+        input.lo.iter().map(|v| v * share).collect(),
+        input.hi.iter().map(|v| v * share).collect(),
+    )
+}
+
+/// `motion` (through `polyline`'s corridor, as `how` searched it) with its
+/// cycle searched again on its own, from the state where its first pass
+/// began (see [`corridor::periodic_cycle`]): the first pass is kept, so the
+/// first cycle is the same, and every later pass runs the new cycle. `None`
+/// when no shorter cycle is found.
+///
+/// The search is given the budget of the first; a controller makes it while
+/// the chain runs the first pass, which lasts longer (at least `how`'s
+/// floor).
+pub fn with_periodic_cycle(
+    motion: &Motion,
+    polyline: &Polyline,
+    u: &Shape,
+    order: usize,
+    dt: f64,
+    options: &SimOptions,
+    how: &CorridorMoving,
+) -> Option<Motion> {
+    let (Shape::Box(input), Some(first_state)) = (u, motion.cycle.states.first()) else {
+        return None;
+    };
+    let scaled = corridor_input(input, options);
+    let chain = corridor::Chain {
+        init: first_state,
+        input: &scaled,
+        order,
+        dt,
+        model: options.model,
+        deadline: std::time::Instant::now() + how.budget.floor,
+        budget_share: how.budget.share,
+    };
+    let stages = corridor_stages(polyline, how);
+    let cycle = corridor::periodic_cycle(&stages, &chain, &motion.stage_steps)?;
+    if cycle.states.len() >= motion.cycle.states.len() {
+        return None;
+    }
+    let mut prefix = motion.prefix.clone();
+    prefix.states.extend_from_slice(&motion.cycle.states);
+    prefix.inputs.extend_from_slice(&motion.cycle.inputs);
+    Some(Motion {
+        prefix,
+        cycle,
+        rest: motion.rest.clone(),
+        stage_steps: vec![],
+    })
 }
 
 /// The stages `how` searches a motion through `polyline`'s corridor in.
@@ -578,19 +661,7 @@ pub fn motion(
         let (Shape::Box(input), true) = (u, polyline.corridor.cells.len() >= 2) else {
             return Ok(None);
         };
-        // Without disturbances the tracking error stays at rounding, so the
-        // program may use all of U; with them, the share leaves feedback room.
-        let share = if options.disturbance == 0.0 {
-            // A hair inside U: closing the cycle exactly moves inputs by the
-            // program's tolerance.
-            1.0 - 1e-6
-        } else {
-            options.input_share
-        };
-        let scaled = BoxRegion::new(
-            input.lo.iter().map(|v| v * share).collect(),
-            input.hi.iter().map(|v| v * share).collect(),
-        );
+        let scaled = corridor_input(input, options);
         let stages = corridor_stages(polyline, how);
         let chain = corridor::Chain {
             init,
@@ -602,10 +673,11 @@ pub fn motion(
             budget_share: how.budget.share,
         };
         return Ok(
-            corridor::corridor_reference(&stages, &chain).map(|(prefix, cycle)| Motion {
-                prefix,
-                cycle,
+            corridor::corridor_reference(&stages, &chain).map(|found| Motion {
+                prefix: found.prefix,
+                cycle: found.cycle,
                 rest,
+                stage_steps: found.steps,
             }),
         );
     }
@@ -648,6 +720,7 @@ pub fn motion(
         prefix,
         cycle,
         rest,
+        stage_steps: vec![],
     }))
 }
 
@@ -681,6 +754,7 @@ pub fn simulate(
         prefix,
         cycle,
         rest: rest_point,
+        ..
     } = motion;
     let total_steps = match options.duration {
         Some(seconds) => (seconds / dt).round(),

@@ -14,8 +14,8 @@ use crate::product::{
 };
 use crate::record::Stamp;
 use crate::sim::{
-    motion, simulate, CorridorMoving, Dropping, FreeSpace, MotionKind, Moving, SearchBudget,
-    SimOptions, Trajectory,
+    motion, simulate, with_periodic_cycle, CorridorMoving, Dropping, FreeSpace, MotionKind, Moving,
+    SearchBudget, SimOptions, Trajectory,
 };
 use crate::spec::Problem;
 use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
@@ -501,6 +501,39 @@ fn synthesize_judged(
             Model::Euler => Stepping::Euler,
             Model::Zoh => Stepping::Zoh,
         };
+        // A motion simulated and checked from the end of a hold.
+        let run_motion = |motion: crate::sim::Motion, hold_steps: usize| -> Attempt {
+            let mut sim = options.sim.clone();
+            if let Some(total) = sim.duration {
+                let held = hold_steps as f64 * dt;
+                sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
+            }
+            let mut trajectory = simulate(
+                &motion,
+                &problem.init,
+                &problem.input,
+                problem.order,
+                dt,
+                &gain,
+                &sim,
+            )?;
+            hold_at_start(&mut trajectory, &problem.init, hold_steps);
+            let verifying = Instant::now();
+            let check = verify_trajectory(
+                judge,
+                &trajectory.states,
+                &trajectory.inputs,
+                dt,
+                stepping,
+                &trajectory.cycle_starts,
+            );
+            Ok(Some(Ran {
+                trajectory,
+                check,
+                verify_ms: ms(verifying),
+                motion,
+            }))
+        };
         // The motions of the candidates (the witness's polyline, then its
         // alternative's), searched in turn while the chain is held, each
         // simulated and checked from the end of that one hold.
@@ -523,38 +556,13 @@ fn synthesize_judged(
             if found && !hold_steps(run) {
                 return candidates.iter().map(|_| Ok(None)).collect();
             }
-            let mut sim = options.sim.clone();
-            if let Some(total) = sim.duration {
-                let held = run.hold_steps as f64 * dt;
-                sim.duration = Some((total - timings.decision_seconds() - held).max(0.0));
-            }
-            let run_motion =
-                |motion: Result<Option<crate::sim::Motion>, crate::sim::SimError>| -> Attempt {
-                    let Some(motion) = motion? else {
-                        return Ok(None);
-                    };
-                    let mut trajectory = simulate(
-                        &motion,
-                        &problem.init,
-                        &problem.input,
-                        problem.order,
-                        dt,
-                        &gain,
-                        &sim,
-                    )?;
-                    hold_at_start(&mut trajectory, &problem.init, run.hold_steps);
-                    let verifying = Instant::now();
-                    let check = verify_trajectory(
-                        judge,
-                        &trajectory.states,
-                        &trajectory.inputs,
-                        dt,
-                        stepping,
-                        &trajectory.cycle_starts,
-                    );
-                    Ok(Some((trajectory, check, ms(verifying))))
-                };
-            motions.into_iter().map(run_motion).collect()
+            motions
+                .into_iter()
+                .map(|motion| match motion? {
+                    Some(motion) => run_motion(motion, run.hold_steps),
+                    None => Ok(None),
+                })
+                .collect()
         };
         // A motion that keeps moving and does not verify falls back to
         // blending, and that to stopping at every waypoint, which is always
@@ -652,6 +660,33 @@ fn synthesize_judged(
                 polyline = other_polyline.clone();
             }
             attempted = attempts.swap_remove(chosen);
+            // Every pass after the first runs the cycle searched again on
+            // its own, when that is shorter and verifies.
+            if let (Moving::Corridor(_), Ok(Some(ran))) = (moving, &attempted) {
+                let how = CorridorMoving {
+                    dropping: chosen
+                        .checked_sub(1)
+                        .map_or(through_corridor.dropping, |i| others[i].dropping),
+                    ..through_corridor
+                };
+                let again = ran.check.verified().then(|| {
+                    with_periodic_cycle(
+                        &ran.motion,
+                        &polyline,
+                        &problem.input,
+                        problem.order,
+                        dt,
+                        &options.sim,
+                        &how,
+                    )
+                });
+                if let Some(Some(motion)) = again {
+                    let again = run_motion(motion, run.hold_steps);
+                    if matches!(&again, Ok(Some(ran)) if ran.check.verified()) {
+                        attempted = again;
+                    }
+                }
+            }
             if matches!(attempted, Ok(Some(_))) {
                 run.motion = Some(moving.kind());
             }
@@ -666,8 +701,13 @@ fn synthesize_judged(
             run.timings = timings;
             return run;
         }
-        let (trajectory, check, verify_ms) = match attempted {
-            Ok(Some(done)) => done,
+        let Ran {
+            trajectory,
+            check,
+            verify_ms,
+            ..
+        } = match attempted {
+            Ok(Some(ran)) => ran,
             Ok(None) => unreachable!("stopping at waypoints always gives a motion"),
             Err(e) => {
                 run.failure = Some(SynthFailure::Simulation(e.to_string()));
@@ -727,13 +767,21 @@ struct Rival {
 
 /// A motion attempt: the trajectory, its check and the milliseconds the
 /// check took; `None` when the kind of motion found none.
-type Attempt = Result<Option<(Trajectory, TrajectoryCheck, f64)>, crate::sim::SimError>;
+type Attempt = Result<Option<Ran>, crate::sim::SimError>;
+
+/// A motion run: simulated, checked, and how long the check took (ms).
+struct Ran {
+    trajectory: Trajectory,
+    check: TrajectoryCheck,
+    verify_ms: f64,
+    motion: crate::sim::Motion,
+}
 
 /// The check of an attempt that is kept: verified, or, in a window too short
 /// to close a cycle, safe with every goal seen.
 fn kept(attempt: &Attempt) -> Option<&TrajectoryCheck> {
     match attempt {
-        Ok(Some((_, check, _))) if check.verified() || check.every_goal_seen_safely() => {
+        Ok(Some(Ran { check, .. })) if check.verified() || check.every_goal_seen_safely() => {
             Some(check)
         }
         _ => None,
@@ -876,7 +924,12 @@ mod tests {
             deadlines: vec![],
             first_visits: vec![],
         };
-        Ok(Some((trajectory, check, 0.0)))
+        Ok(Some(Ran {
+            trajectory,
+            check,
+            verify_ms: 0.0,
+            motion: crate::sim::Motion::resting(vec![0.0]),
+        }))
     }
 
     /// The alternative runs when it sees every goal sooner, or when the
