@@ -249,7 +249,10 @@ pub struct RunFields {
     /// Rows at the start in which the chain was held at rest while the plan was made.
     #[serde(default)]
     pub hold_steps: usize,
-    /// Sample indices (0 is Xinit, k is row k - 1) at which the cycles begin.
+    /// Sample indices (0 is Xinit, k is row k - 1) at which the repeated
+    /// cycles begin. The rows before the first are the run's stem: the hold,
+    /// the prefix and, when the cycle was searched again on its own, its
+    /// first pass.
     #[serde(default)]
     pub cycle_starts: Option<Vec<usize>>,
     /// Why a realizable answer produced no verified run, if it did not.

@@ -788,12 +788,12 @@ fn shared_out(
 
 /// The cycle searched again on its own, as every cycle after the first
 /// runs it: from its first state (`chain.init`, the state where the first
-/// pass of `corridor`'s cycle began) through the cycle's stages back to that
-/// state, every stage counted alike, from the `steps` per stage the first
-/// search found. The first search spends its time on the
-/// first cycle, whose late stages begin with time to spare and are
-/// shortened last; here none is late. `None` when the cycle begins at the
-/// start (it is searched so already) or no motion is found.
+/// pass of `corridor`'s cycle began) through the cycle's stages back to
+/// that state, every stage counted alike, from the `steps` per stage the
+/// first search found. The first search spends its time on the first
+/// cycle, whose late stages begin with time to spare and are shortened
+/// last; here none is late. `None` when the cycle begins at the start (it
+/// is searched so already) or no motion is found.
 pub(super) fn periodic_cycle(
     corridor: &Stages,
     chain: &Chain,

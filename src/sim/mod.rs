@@ -57,7 +57,7 @@ pub struct Trajectory {
     pub states: Vec<Vec<f64>>,
     /// Inputs applied from each sample to the next (the last is zero).
     pub inputs: Vec<Vec<f64>>,
-    /// Sample index at which each cycle of the polyline begins.
+    /// Sample index at which each repeated cycle of the motion begins.
     pub cycle_starts: Vec<usize>,
 }
 
@@ -535,11 +535,6 @@ impl Motion {
             rest: point,
             stage_steps: vec![],
         }
-    }
-
-    /// Seconds until the first cycle has been run once.
-    pub fn first_cycle_seconds(&self, dt: f64) -> f64 {
-        (self.prefix.states.len() + self.cycle.states.len()) as f64 * dt
     }
 }
 

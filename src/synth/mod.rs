@@ -669,7 +669,7 @@ fn synthesize_judged(
                         .map_or(through_corridor.dropping, |i| others[i].dropping),
                     ..through_corridor
                 };
-                let again = ran.check.verified().then(|| {
+                let periodic = ran.check.verified().then(|| {
                     with_periodic_cycle(
                         &ran.motion,
                         &polyline,
@@ -680,7 +680,7 @@ fn synthesize_judged(
                         &how,
                     )
                 });
-                if let Some(Some(motion)) = again {
+                if let Some(motion) = periodic.flatten() {
                     let again = run_motion(motion, run.hold_steps);
                     if matches!(&again, Ok(Some(ran)) if ran.check.verified()) {
                         attempted = again;
