@@ -30,7 +30,8 @@ import os
 import statistics
 import subprocess
 import sys
-import tempfile
+
+from compare_binaries import first_cycle
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CONFS = {
@@ -53,22 +54,6 @@ def issue_bound(instance):
             distance = max(lo - s, s - hi, 0.0)
             bound = max(bound, (math.factorial(order) * distance / umax) ** (1.0 / order))
     return order, bound
-
-
-def first_cycle(binary, path):
-    """(first cycle, hold, verified) of one run; nan when none."""
-    with tempfile.TemporaryDirectory() as d:
-        out = os.path.join(d, "report.json")
-        subprocess.run([binary, "synth", path, "-o", out], capture_output=True)
-        try:
-            report = json.load(open(out))["chainsynth"]
-        except (OSError, ValueError, KeyError):
-            return math.nan, 0.0, False
-    check = report.get("verification") or {}
-    seen = (check.get("all_visited_at") or [math.nan])[0]
-    hold = report.get("hold_steps", 0) * report["dt"]
-    verified = report.get("failure") is None and bool(check.get("formula_holds"))
-    return seen, hold, verified
 
 
 def instances(binary, name, first, count, root):

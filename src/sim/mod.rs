@@ -555,6 +555,27 @@ fn corridor_input(input: &BoxRegion, options: &SimOptions) -> BoxRegion {
     )
 }
 
+/// A chain from `init` for a search through the corridor as `how` asks,
+/// its budget starting now.
+fn corridor_chain<'a>(
+    init: &'a [f64],
+    input: &'a BoxRegion,
+    order: usize,
+    dt: f64,
+    options: &SimOptions,
+    how: &CorridorMoving,
+) -> corridor::Chain<'a> {
+    corridor::Chain {
+        init,
+        input,
+        order,
+        dt,
+        model: options.model,
+        deadline: std::time::Instant::now() + how.budget.floor,
+        budget_share: how.budget.share,
+    }
+}
+
 /// `motion` (through `polyline`'s corridor, as `how` searched it) with its
 /// cycle searched again on its own, from the state where its first pass
 /// began (see [`corridor::periodic_cycle`]): the first pass is kept, so the
@@ -577,15 +598,7 @@ pub fn with_periodic_cycle(
         return None;
     };
     let scaled = corridor_input(input, options);
-    let chain = corridor::Chain {
-        init: first_state,
-        input: &scaled,
-        order,
-        dt,
-        model: options.model,
-        deadline: std::time::Instant::now() + how.budget.floor,
-        budget_share: how.budget.share,
-    };
+    let chain = corridor_chain(first_state, &scaled, order, dt, options, how);
     let stages = corridor_stages(polyline, how);
     let cycle = corridor::periodic_cycle(&stages, &chain, &motion.stage_steps)?;
     if cycle.states.len() >= motion.cycle.states.len() {
@@ -658,15 +671,7 @@ pub fn motion(
         };
         let scaled = corridor_input(input, options);
         let stages = corridor_stages(polyline, how);
-        let chain = corridor::Chain {
-            init,
-            input: &scaled,
-            order,
-            dt,
-            model: options.model,
-            deadline: std::time::Instant::now() + how.budget.floor,
-            budget_share: how.budget.share,
-        };
+        let chain = corridor_chain(init, &scaled, order, dt, options, how);
         return Ok(
             corridor::corridor_reference(&stages, &chain).map(|found| Motion {
                 prefix: found.prefix,
