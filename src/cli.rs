@@ -156,7 +156,8 @@ struct SynthArgs {
     /// Stepping model of the simulation and the report's rows.
     #[arg(long, value_enum, default_value = "euler")]
     model: ModelArg,
-    /// Complete cycles to simulate.
+    /// Complete cycles to simulate, after the run's stem (the prefix, and
+    /// the cycle's first pass when the cycle was searched again on its own).
     #[arg(long, default_value_t = 2)]
     cycles: usize,
     /// Simulated seconds instead of a number of cycles.
