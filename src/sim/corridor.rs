@@ -902,7 +902,8 @@ type Feasible<'a> = dyn Fn(&[usize], usize) -> Option<Vec<f64>> + 'a;
 /// blocks and small scales first, scaled down by bisection from where it
 /// solves (the late stages kept), then each stage trimmed alone as far as
 /// the others allow, the early ones before the late; with `exchange`, the
-/// early ones are then cut further by giving a neighbour part of the cut.
+/// early ones are then cut further by giving an early neighbour half of the
+/// cut.
 /// The late stages' bisection takes `late_bisection` steps whatever the
 /// deadline.
 fn fastest_counts(
@@ -1005,22 +1006,22 @@ fn fastest_counts(
     bisect(&mut counts, 0..late, 0);
     trim(&mut counts, 0..late);
     if exchange {
-        // A stage that cannot be cut alone may be cut while the stage
-        // before or after it gets half the time back (all of it when that
-        // stage is late); then each alone again.
+        // A stage that cannot be cut alone may be cut while the early stage
+        // before or after it gets half the time back; then each alone again.
         for share in EXCHANGE_SHARES {
             let mut improved = true;
             while improved && !past_deadline() {
                 improved = false;
                 for a in 0..late {
-                    for b in [a.wrapping_sub(1), a + 1] {
+                    let neighbours = [a.checked_sub(1), Some(a + 1).filter(|&b| b < late)];
+                    for b in neighbours.into_iter().flatten() {
                         let cut = counts[a] - ((counts[a] as f64 * share).round() as usize).max(1);
-                        if b > late || b >= counts.len() || cut < 2 || past_deadline() {
+                        if cut < 2 || past_deadline() {
                             continue;
                         }
                         let mut trial = counts.clone();
                         trial[a] -= cut;
-                        trial[b] += if b == late { cut } else { cut.div_ceil(2) };
+                        trial[b] += cut.div_ceil(2);
                         if feasible(&trial).is_some() {
                             counts = trial;
                             improved = true;
@@ -1890,9 +1891,9 @@ mod tests {
         );
     }
 
-    /// Where no stage can be cut alone, one is cut while its neighbour
-    /// takes half of it back, or all of it when the neighbour is late: here
-    /// stage 1 is worth three of stage 0, so the first cycle shortens.
+    /// Where no stage can be cut alone, one is cut while its early
+    /// neighbour takes half of it back: here stage 1 is worth three of
+    /// stage 0, so the first cycle shortens.
     #[test]
     fn a_stage_is_cut_while_its_neighbour_takes_half_of_it() {
         let feasible =

@@ -516,9 +516,16 @@ pub struct Motion {
     cycle: Reference,
     /// Where the run rests when the cycle is empty.
     rest: Vec<f64>,
-    /// Steps per stage after the start's, for a motion found through the
-    /// corridor with its cycle as found (else empty).
-    stage_steps: Vec<usize>,
+    /// The corridor a motion was found through, with its cycle as found
+    /// (else `None`).
+    searched: Option<Searched>,
+}
+
+/// The stages a motion was found through and its steps per stage after the
+/// start's: where the cycle's own search starts from.
+struct Searched {
+    stages: corridor::Stages,
+    steps: Vec<usize>,
 }
 
 impl Motion {
@@ -533,7 +540,7 @@ impl Motion {
             prefix: empty(),
             cycle: empty(),
             rest: point,
-            stage_steps: vec![],
+            searched: None,
         }
     }
 }
@@ -563,7 +570,7 @@ fn corridor_chain<'a>(
     order: usize,
     dt: f64,
     options: &SimOptions,
-    how: &CorridorMoving,
+    budget: SearchBudget,
 ) -> corridor::Chain<'a> {
     corridor::Chain {
         init,
@@ -571,36 +578,35 @@ fn corridor_chain<'a>(
         order,
         dt,
         model: options.model,
-        deadline: std::time::Instant::now() + how.budget.floor,
-        budget_share: how.budget.share,
+        deadline: std::time::Instant::now() + budget.floor,
+        budget_share: budget.share,
     }
 }
 
-/// `motion` (through `polyline`'s corridor, as `how` searched it) with its
-/// cycle searched again on its own, from the state where its first pass
-/// began (see [`corridor::periodic_cycle`]): the first pass is kept, so the
-/// first cycle is the same, and every later pass runs the new cycle. `None`
-/// when no shorter cycle is found.
+/// `motion` (found through the corridor) with its cycle searched again on
+/// its own, from the state where its first pass began (see
+/// [`corridor::periodic_cycle`]): the first pass is kept, so the first
+/// cycle is the same, and every later pass runs the new cycle. `None` when
+/// the motion was not found through the corridor or no shorter cycle is.
 ///
-/// The search is given the budget of the first; a controller makes it while
-/// the chain runs the first pass, which lasts longer (at least `how`'s
-/// floor).
+/// A controller makes the search while the chain runs the first pass, so
+/// it may take the first search's `budget` (the pass lasts longer).
 pub fn with_periodic_cycle(
     motion: &Motion,
-    polyline: &Polyline,
     u: &Shape,
     order: usize,
     dt: f64,
     options: &SimOptions,
-    how: &CorridorMoving,
+    budget: SearchBudget,
 ) -> Option<Motion> {
-    let (Shape::Box(input), Some(first_state)) = (u, motion.cycle.states.first()) else {
+    let (Shape::Box(input), Some(first_state), Some(searched)) =
+        (u, motion.cycle.states.first(), &motion.searched)
+    else {
         return None;
     };
     let scaled = corridor_input(input, options);
-    let chain = corridor_chain(first_state, &scaled, order, dt, options, how);
-    let stages = corridor_stages(polyline, how);
-    let cycle = corridor::periodic_cycle(&stages, &chain, &motion.stage_steps)?;
+    let chain = corridor_chain(first_state, &scaled, order, dt, options, budget);
+    let cycle = corridor::periodic_cycle(&searched.stages, &chain, &searched.steps)?;
     if cycle.states.len() >= motion.cycle.states.len() {
         return None;
     }
@@ -611,7 +617,7 @@ pub fn with_periodic_cycle(
         prefix,
         cycle,
         rest: motion.rest.clone(),
-        stage_steps: vec![],
+        searched: None,
     })
 }
 
@@ -671,13 +677,16 @@ pub fn motion(
         };
         let scaled = corridor_input(input, options);
         let stages = corridor_stages(polyline, how);
-        let chain = corridor_chain(init, &scaled, order, dt, options, how);
+        let chain = corridor_chain(init, &scaled, order, dt, options, how.budget);
         return Ok(
             corridor::corridor_reference(&stages, &chain).map(|found| Motion {
                 prefix: found.prefix,
                 cycle: found.cycle,
                 rest,
-                stage_steps: found.steps,
+                searched: Some(Searched {
+                    stages,
+                    steps: found.steps,
+                }),
             }),
         );
     }
@@ -720,7 +729,7 @@ pub fn motion(
         prefix,
         cycle,
         rest,
-        stage_steps: vec![],
+        searched: None,
     }))
 }
 

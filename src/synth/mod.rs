@@ -663,21 +663,14 @@ fn synthesize_judged(
             // Every pass after the first runs the cycle searched again on
             // its own, when that is shorter and verifies.
             if let (Moving::Corridor(_), Ok(Some(ran))) = (moving, &attempted) {
-                let how = CorridorMoving {
-                    dropping: chosen
-                        .checked_sub(1)
-                        .map_or(through_corridor.dropping, |i| others[i].dropping),
-                    ..through_corridor
-                };
                 let periodic = ran.check.verified().then(|| {
                     with_periodic_cycle(
                         &ran.motion,
-                        &polyline,
                         &problem.input,
                         problem.order,
                         dt,
                         &options.sim,
-                        &how,
+                        through_corridor.budget,
                     )
                 });
                 if let Some(motion) = periodic.flatten() {
