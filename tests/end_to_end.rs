@@ -260,13 +260,7 @@ fn a_window_too_short_for_a_cycle_keeps_the_fastest_safe_run() {
 #[test]
 fn the_lasso_that_sees_every_goal_sooner_is_run() {
     let p = common::shipped_spec("overlapping-goals.spec");
-    let options = SynthOptions {
-        search_budget: chainsynth::sim::SearchBudget {
-            floor: std::time::Duration::from_secs(8),
-            share: 0.0,
-        },
-        ..SynthOptions::default()
-    };
+    let options = searching(8);
     let run = synthesize(&p, &options);
     assert!(run.verified(), "{:?}", run.failure);
     assert_eq!(run.motion, Some(MotionKind::Corridor));
@@ -321,9 +315,26 @@ fn a_requested_clearance_is_kept_and_reported() {
 
 /// A world of tests/data/worlds, a spec file or a JSON instance.
 fn world(name: &str) -> Problem {
-    let path = common::data().join("worlds").join(name);
+    data_problem(&format!("worlds/{name}"))
+}
+
+/// A spec file or a JSON instance of tests/data, by its path there.
+fn data_problem(relative: &str) -> Problem {
+    let path = common::data().join(relative);
     let src = std::fs::read_to_string(&path).unwrap();
-    spec::parse_any(name, &src, spec::detect_format(&path, &src)).unwrap()
+    spec::parse_any(relative, &src, spec::detect_format(&path, &src)).unwrap()
+}
+
+/// The default options, the corridor searched for `seconds` whatever the
+/// motion's length: time enough to finish in a debug build under load.
+fn searching(seconds: u64) -> SynthOptions {
+    SynthOptions {
+        search_budget: chainsynth::sim::SearchBudget {
+            floor: std::time::Duration::from_secs(seconds),
+            share: 0.0,
+        },
+        ..SynthOptions::default()
+    }
 }
 
 /// Doors 1e-3 wide in a 2x3 maze: the answer is realizable and the run
@@ -395,13 +406,7 @@ fn a_first_order_run_takes_the_lasso_crossing_towards_its_visits_when_sooner() {
 /// searches are given time enough to finish in a debug build under load.
 #[test]
 fn a_chain_of_order_three_turns_a_corner_through_its_own_stage_when_sooner() {
-    let options = SynthOptions {
-        search_budget: chainsynth::sim::SearchBudget {
-            floor: std::time::Duration::from_secs(2),
-            share: 0.0,
-        },
-        ..SynthOptions::default()
-    };
+    let options = searching(2);
     let seen = seen_after_the_hold("dense-090.json", &options);
     assert!(seen < 5.8, "the goal seen {seen} s after the hold");
 }
@@ -415,16 +420,8 @@ fn a_chain_of_order_three_turns_a_corner_through_its_own_stage_when_sooner() {
 /// run begins once the first pass is over, after every goal was first seen.
 #[test]
 fn the_cycle_after_the_first_pass_is_searched_again_on_its_own() {
-    let path = common::data().join("instances/mc-small/018.json");
-    let src = std::fs::read_to_string(&path).unwrap();
-    let p = spec::parse_any("018.json", &src, spec::detect_format(&path, &src)).unwrap();
-    let options = SynthOptions {
-        search_budget: chainsynth::sim::SearchBudget {
-            floor: std::time::Duration::from_secs(2),
-            share: 0.0,
-        },
-        ..SynthOptions::default()
-    };
+    let p = data_problem("instances/mc-small/018.json");
+    let options = searching(2);
     let run = synthesize(&p, &options);
     assert!(run.verified(), "{:?}", run.failure);
     let dt = p.period.expect("the instance has a period");
