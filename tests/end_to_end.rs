@@ -10,7 +10,7 @@ use chainsynth::control::Model;
 use chainsynth::product::Realizability;
 use chainsynth::sim::{MotionKind, SimOptions};
 use chainsynth::spec::{self, Problem};
-use chainsynth::synth::{synthesize, SynthOptions};
+use chainsynth::synth::{synthesize, MovingSearch, SynthOptions};
 
 fn realizable(instances: Vec<common::Labelled>) -> Vec<(String, Problem)> {
     instances
@@ -326,12 +326,18 @@ fn data_problem(relative: &str) -> Problem {
 }
 
 /// The default options, the corridor searched for `seconds` whatever the
-/// motion's length: time enough to finish in a debug build under load.
+/// motion's length, while the chain is held: time enough to finish in a
+/// debug build under load. No search is made while the chain moves, so
+/// what is measured is that one search.
 fn searching(seconds: u64) -> SynthOptions {
     SynthOptions {
         search_budget: chainsynth::sim::SearchBudget {
             floor: std::time::Duration::from_secs(seconds),
             share: 0.0,
+        },
+        moving_search: MovingSearch {
+            rounds: 0,
+            ..SynthOptions::default().moving_search
         },
         ..SynthOptions::default()
     }
@@ -369,6 +375,43 @@ fn seen_after_the_hold(name: &str, options: &SynthOptions) -> f64 {
     assert_eq!(run.motion, Some(MotionKind::Corridor));
     let dt = p.period.expect("the instance has a period");
     run.check.unwrap().all_visited_at[0] - run.hold_steps as f64 * dt
+}
+
+/// A fresh instance of the dense set (`chainsynth gen --conf
+/// benches/results/trialconf-dense-200.json --seed 1222`; order 2, two
+/// goals in 3-D). The search made while the chain is held is starved (a
+/// millisecond: the first motion found, and a few bisection steps), and
+/// every goal is seen 15.5 s after the hold. The motion is kept for the
+/// samples the chain runs in a round, and the rest is searched again from
+/// the state there while they run: in two rounds, 11.4 s, and the run
+/// verifies. The searches settle well within their rounds, so the figures
+/// are the same in every run.
+#[test]
+fn the_motion_is_searched_again_while_the_chain_runs_it() {
+    let budget = |floor: std::time::Duration| chainsynth::sim::SearchBudget { floor, share: 0.0 };
+    let held = SynthOptions {
+        search_budget: budget(std::time::Duration::from_millis(1)),
+        moving_search: MovingSearch {
+            rounds: 0,
+            ..SynthOptions::default().moving_search
+        },
+        ..SynthOptions::default()
+    };
+    let held = seen_after_the_hold("dense-seed-1222.json", &held);
+    let moving = SynthOptions {
+        // Half of it is spent while the chain is held, as with `held`.
+        search_budget: budget(std::time::Duration::from_millis(2)),
+        moving_search: MovingSearch {
+            window: std::time::Duration::from_secs(3),
+            rounds: 2,
+        },
+        ..SynthOptions::default()
+    };
+    let moving = seen_after_the_hold("dense-seed-1222.json", &moving);
+    assert!(
+        moving < 0.9 * held,
+        "every goal seen after {moving} s, {held} s held alone"
+    );
 }
 
 /// mc-small 095 (first order, six goals). The stages after its first

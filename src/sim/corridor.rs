@@ -558,7 +558,7 @@ const LATE_BISECTION_MAX_ORDER: usize = 3;
 /// it, on scale-order r07 to r12, they differed on up to 42 programs a run
 /// and r12-s3 fell back to blending (its derivatives span too many decades
 /// unscaled), so Clarabel solves those at full accuracy.
-const STRUCTURED_MAX_ORDER: usize = 6;
+pub const STRUCTURED_MAX_ORDER: usize = 6;
 
 /// The share of its budget the search of a witness's lasso spends when its
 /// programs are solved by the structured method: they solve several times
@@ -830,6 +830,78 @@ pub(super) fn periodic_cycle(
         cycle_start: 0,
     };
     search(&own, chain, Some(seed)).map(|found| found.cycle)
+}
+
+/// A motion found through `corridor` in `steps` (steps per stage after the
+/// start's, from `from`), continued from its sample `at` (`chain.init` is
+/// its state there): searched again from that state through the rest of
+/// its stages, seeded by the rest of its steps. When the sample lies in the
+/// cycle's first pass, that pass is finished and the cycle follows, so the
+/// first cycle may still be shortened. `None` when the sample lies in the
+/// start's stage or after the first visit of every region, or no motion
+/// is found; otherwise the stages searched and what was found.
+pub(super) fn continuation(
+    corridor: &Stages,
+    from: &Chain,
+    steps: &[usize],
+    at: usize,
+    chain: &Chain,
+) -> Option<(Stages, Found)> {
+    let (list, cycle_start) = (&corridor.list, corridor.cycle_start);
+    if list.len() < 2 || steps.len() + 1 != list.len() {
+        return None;
+    }
+    // The stage of sample `at` and how many of its samples follow it.
+    let mut end = held_samples(list, from);
+    if at <= end {
+        return None;
+    }
+    let (stage, later) = steps.iter().enumerate().find_map(|(s, &n)| {
+        end += n.max(1);
+        (at <= end).then(|| (s + 1, end - at))
+    })?;
+    let visited = corridor.all_visited.min(list.len());
+    // (A cycle through the start's own stage is not begun again.)
+    if visited <= stage || (stage >= cycle_start && cycle_start == 0) {
+        return None;
+    }
+    // That stage is the start's, its later samples are the first leg's (as
+    // in `periodic_cycle`), and the stages after it follow.
+    let here = &list[stage];
+    let mut own = vec![here.clone()];
+    let mut seed = vec![];
+    if later > 0 {
+        own.push(Stage {
+            entry: here.inner.clone(),
+            ..here.clone()
+        });
+        seed.push(later as f64);
+    }
+    let first_after = own.len();
+    let shift = |k: usize| k + first_after - stage - 1;
+    own.extend(list[stage + 1..].iter().cloned());
+    seed.extend(steps[stage..].iter().map(|&n| n as f64));
+    let own_cycle_start = if stage < cycle_start {
+        shift(cycle_start)
+    } else {
+        // The first pass ends, and the cycle begins again.
+        let again = own.len();
+        own.extend(list[cycle_start..].iter().cloned());
+        seed.extend(steps[cycle_start - 1..].iter().map(|&n| n as f64));
+        again
+    };
+    let all_visited = if visited == list.len() {
+        own.len()
+    } else {
+        shift(visited)
+    };
+    let own = Stages {
+        list: own,
+        cycle_start: own_cycle_start,
+        all_visited,
+    };
+    let found = search(&own, chain, Some(seed))?;
+    Some((own, found))
 }
 
 /// The legs `part` of the corners' polyline split into runs in which axis
@@ -1296,6 +1368,20 @@ fn sample_bounds(
     Some(out)
 }
 
+/// Samples after the first that stay in the start's stage. Under forward
+/// Euler a chain at rest moves its position only from the r-th sample on: a
+/// start outside the first stage's box (on its cell's boundary) keeps the
+/// samples until then in the start's own stage.
+fn held_samples(stages: &[Stage], chain: &Chain) -> usize {
+    let (start, derivatives) = chain.init.split_at(chain.input.dims());
+    let at_rest = derivatives.iter().all(|&v| v == 0.0);
+    if chain.model == Model::Euler && at_rest && !stages[1].inner.contains(start) {
+        chain.order - 1
+    } else {
+        0
+    }
+}
+
 /// Solves every axis for one assignment (`counts`: steps per stage after
 /// the start's); the references, sample by sample, when all solve.
 fn solve_all(
@@ -1305,16 +1391,7 @@ fn solve_all(
     blocking: &Blocking,
     chain: &Chain,
 ) -> Option<Solved> {
-    // Under forward Euler a chain at rest moves its position only from the
-    // r-th sample on: a start outside the first stage's box (on its cell's
-    // boundary) keeps the samples until then in the start's own stage.
-    let (start, derivatives) = chain.init.split_at(chain.input.dims());
-    let at_rest = derivatives.iter().all(|&v| v == 0.0);
-    let held = if chain.model == Model::Euler && at_rest && !stages[1].inner.contains(start) {
-        chain.order - 1
-    } else {
-        0
-    };
+    let held = held_samples(stages, chain);
     let mut blocks = blocks(counts, &blocking.lengths);
     blocks.splice(0..0, std::iter::repeat_n((0, 1), held));
     let bounds = sample_bounds(stages, &blocks, &blocking.margins)?;
@@ -2043,5 +2120,96 @@ mod tests {
             cycle.states.len(),
             first_pass.states.len()
         );
+    }
+
+    /// A motion continued from one of its samples starts from the state
+    /// there: every row of the rest follows from the one before under the
+    /// stepping model, samples stay in the stages' boxes and inputs in U,
+    /// the cycle closes and passes through the goal, and the goal is first
+    /// seen no later than on the motion continued. From a sample of the
+    /// prefix, and from the cycle's first sample: its first pass is
+    /// finished before the cycle begins again.
+    #[test]
+    fn a_motion_continued_from_its_sample_starts_there_and_closes_its_cycle() {
+        let square = boxed(&[-1.0, -1.0], &[6.0, 1.0]);
+        let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
+        let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
+        let corridor = Stages {
+            list: vec![
+                stage(&start, Some(&square)),
+                stage(&square, Some(&goal)),
+                stage(&goal, Some(&square)),
+                stage(&square, Some(&goal)),
+                stage(&goal, None),
+            ],
+            cycle_start: 2,
+            all_visited: 3,
+        };
+        let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
+        let chain = double_integrator(&init, &input, 0.05);
+        let first = corridor_reference(&corridor, &chain).expect("a motion");
+        let split = first.prefix.states.len();
+        let states: Vec<Vec<f64>> = first
+            .prefix
+            .states
+            .iter()
+            .chain(&first.cycle.states)
+            .cloned()
+            .collect();
+        let seen = |states: &[&Vec<f64>]| states.iter().position(|x| goal.contains(&x[..2]));
+        let (A, B) = discretize(2, 0.05, Model::Euler);
+        for at in [split / 2, split] {
+            let from = states[at].clone();
+            let again = Chain {
+                init: &from,
+                ..double_integrator(&init, &input, 0.05)
+            };
+            let (own, found) =
+                continuation(&corridor, &chain, &first.steps, at, &again).expect("a continuation");
+            assert_eq!(own.list.len(), found.steps.len() + 1);
+            let planned: Vec<&Vec<f64>> = found
+                .prefix
+                .states
+                .iter()
+                .chain(&found.cycle.states)
+                .collect();
+            let inputs: Vec<Vec<f64>> = found
+                .prefix
+                .inputs
+                .iter()
+                .chain(&found.cycle.inputs)
+                .cloned()
+                .collect();
+            assert_eq!(planned[0], &from);
+            let after = run_from(&from, &inputs, &A, &B);
+            let gap = |a: &[f64], b: &[f64]| {
+                a.iter()
+                    .zip(b)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max)
+            };
+            for (x, y) in after.iter().zip(&planned) {
+                assert!(gap(x, y) < 1e-9);
+            }
+            let closing = gap(after.last().unwrap(), &found.cycle.states[0]);
+            assert!(closing < 1e-6, "{closing}");
+            assert!(planned.iter().all(|x| square.contains(&x[..2])));
+            assert!(inputs.iter().all(|u| input.contains(u)));
+            assert!(found.cycle.states.iter().any(|x| goal.contains(&x[..2])));
+            let before: Vec<&Vec<f64>> = states[at..].iter().collect();
+            assert!(seen(&planned).unwrap() <= seen(&before).unwrap());
+        }
+        // Nothing is continued from the start, nor from the stage whose
+        // arrival completes the visits on.
+        let from = states[0].clone();
+        let again = Chain {
+            init: &from,
+            ..double_integrator(&init, &input, 0.05)
+        };
+        assert!(continuation(&corridor, &chain, &first.steps, 0, &again).is_none());
+        let visited = split + first.steps[1];
+        assert!(continuation(&corridor, &chain, &first.steps, visited, &again).is_none());
+        let past: usize = first.steps.iter().sum::<usize>() + 1;
+        assert!(continuation(&corridor, &chain, &first.steps, past, &again).is_none());
     }
 }

@@ -11,7 +11,7 @@ use crate::control::{discretize, input_bound, Gain, Model, Profile};
 mod axis;
 mod corridor;
 
-pub use corridor::{search_budget, Dropping, FreeSpace};
+pub use corridor::{search_budget, Dropping, FreeSpace, STRUCTURED_MAX_ORDER};
 
 use crate::abstraction::Cell;
 use crate::geometry::{BoxRegion, Shape};
@@ -522,7 +522,7 @@ pub struct Motion {
 }
 
 /// The stages a motion was found through and its steps per stage after the
-/// start's: where the cycle's own search starts from.
+/// start's: where the searches made while the chain runs it start from.
 struct Searched {
     stages: corridor::Stages,
     steps: Vec<usize>,
@@ -618,6 +618,62 @@ pub fn with_periodic_cycle(
         cycle,
         rest: motion.rest.clone(),
         searched: None,
+    })
+}
+
+/// `motion` (found through the corridor from `init`) continued from its
+/// sample `at`: the samples before it are kept, and the rest is searched
+/// again from the state there until `deadline` (see
+/// [`corridor::continuation`]). `None` when the motion was not found
+/// through the corridor, `at` lies past its first cycle, or nothing is
+/// found.
+///
+/// A controller makes this search while the chain runs the samples kept,
+/// so it holds the chain for nothing as long as it ends before they do.
+#[allow(clippy::too_many_arguments)]
+pub fn continued(
+    motion: &Motion,
+    at: usize,
+    init: &[f64],
+    u: &Shape,
+    order: usize,
+    dt: f64,
+    options: &SimOptions,
+    deadline: std::time::Instant,
+) -> Option<Motion> {
+    let (Shape::Box(input), Some(searched)) = (u, &motion.searched) else {
+        return None;
+    };
+    let (prefix, cycle) = (&motion.prefix, &motion.cycle);
+    let states: Vec<&Vec<f64>> = prefix.states.iter().chain(&cycle.states).collect();
+    let inputs: Vec<&Vec<f64>> = prefix.inputs.iter().chain(&cycle.inputs).collect();
+    let state = states.get(at)?;
+    let scaled = corridor_input(input, options);
+    let budget = SearchBudget {
+        floor: std::time::Duration::ZERO,
+        share: 0.0,
+    };
+    let from = corridor_chain(init, &scaled, order, dt, options, budget);
+    let chain = corridor::Chain {
+        deadline,
+        ..corridor_chain(state, &scaled, order, dt, options, budget)
+    };
+    let (stages, found) =
+        corridor::continuation(&searched.stages, &from, &searched.steps, at, &chain)?;
+    let mut prefix = Reference {
+        states: states[..at].iter().map(|&x| x.clone()).collect(),
+        inputs: inputs[..at].iter().map(|&u| u.clone()).collect(),
+    };
+    prefix.states.extend(found.prefix.states);
+    prefix.inputs.extend(found.prefix.inputs);
+    Some(Motion {
+        prefix,
+        cycle: found.cycle,
+        rest: motion.rest.clone(),
+        searched: Some(Searched {
+            stages,
+            steps: found.steps,
+        }),
     })
 }
 

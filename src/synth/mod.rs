@@ -2,7 +2,7 @@
 //! verify. The CLI and the trial runner both call it, so the orchestration
 //! exists once.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use serde::{Deserialize, Serialize};
 
@@ -14,8 +14,8 @@ use crate::product::{
 };
 use crate::record::Stamp;
 use crate::sim::{
-    motion, simulate, with_periodic_cycle, CorridorMoving, Dropping, FreeSpace, MotionKind, Moving,
-    SearchBudget, SimOptions, Trajectory,
+    continued, motion, simulate, with_periodic_cycle, CorridorMoving, Dropping, FreeSpace,
+    MotionKind, Moving, SearchBudget, SimOptions, Trajectory,
 };
 use crate::spec::Problem;
 use crate::verify::{verify_trajectory, Stepping, TrajectoryCheck};
@@ -47,6 +47,9 @@ pub struct SynthOptions {
     /// (a first-order chain's, and the alternative lasso's, get a quarter).
     #[serde(skip)]
     pub search_budget: SearchBudget,
+    /// The search made while the chain runs its motion through the corridor.
+    #[serde(skip)]
+    pub moving_search: MovingSearch,
 }
 
 impl Default for SynthOptions {
@@ -60,6 +63,7 @@ impl Default for SynthOptions {
             motion: MotionKind::Corridor,
             clearance: 0.0,
             search_budget: CORRIDOR_BUDGET,
+            moving_search: MOVING_SEARCH,
         }
     }
 }
@@ -482,10 +486,27 @@ fn synthesize_judged(
             1 => options.search_budget.scaled(FIRST_ORDER_BUDGET_SHARE),
             _ => options.search_budget,
         };
+        // The search made while the chain is held is cut short when another
+        // is made while it moves. A first-order chain's first motion is at
+        // full speed already; above the orders the structured method solves,
+        // Clarabel's programs are too slow for the rounds, and the held
+        // search cut short found later motions (scale-order r07 to r12: 9 of
+        // 12 later, r11-s2 26.3 s against 51.8 s).
+        let moving_search = MovingSearch {
+            rounds: match problem.order {
+                2..=crate::sim::STRUCTURED_MAX_ORDER => options.moving_search.rounds,
+                _ => 0,
+            },
+            ..options.moving_search
+        };
+        let held_budget = match moving_search.rounds {
+            0 => budget,
+            _ => budget.scaled(HELD_BUDGET_SHARE),
+        };
         let through_corridor = CorridorMoving {
             margin: CORRIDOR_MARGIN,
             clearance: options.clearance,
-            budget: crate::sim::search_budget(budget, problem.order),
+            budget: crate::sim::search_budget(held_budget, problem.order),
             same_word: &same_word,
             free: free.as_ref(),
             dropping: Dropping::for_order(problem.order),
@@ -494,7 +515,7 @@ fn synthesize_judged(
         // witness's own loose search, fewer alternatives were seen to be
         // faster (dense 069, order 2: 9.38 s against 8.77 s).
         let alternative_corridor = CorridorMoving {
-            budget: budget.scaled(ALTERNATIVE_BUDGET_SHARE),
+            budget: held_budget.scaled(ALTERNATIVE_BUDGET_SHARE),
             ..through_corridor
         };
         let stepping = match options.sim.model {
@@ -660,6 +681,56 @@ fn synthesize_judged(
                 polyline = other_polyline.clone();
             }
             attempted = attempts.swap_remove(chosen);
+            // While the chain runs the first samples of the motion chosen,
+            // the rest is searched again from the state it will be in, in
+            // rounds (see `MovingSearch`).
+            if let Moving::Corridor(_) = moving {
+                let MovingSearch { window, rounds } = moving_search;
+                let kept_per_round = (window.as_secs_f64() / dt).ceil() as usize;
+                // The motion starts at the end of the hold; unheld, when it is
+                // ready.
+                let starts = match run.hold_steps {
+                    0 => Instant::now(),
+                    held => {
+                        let after = (held as f64 * dt - prepared_before).max(0.0);
+                        preparing + Duration::from_secs_f64(after)
+                    }
+                };
+                for round in 1..=rounds {
+                    let Ok(Some(ran)) = &attempted else { break };
+                    let at = round * kept_per_round;
+                    let kept_until = starts + Duration::from_secs_f64(at as f64 * dt);
+                    let deadline = kept_until
+                        .checked_sub(window.mul_f64(MOVING_SEARCH_SLACK))
+                        .unwrap_or(kept_until);
+                    let continued = ran.check.verified().then(|| {
+                        continued(
+                            &ran.motion,
+                            at,
+                            &problem.init,
+                            &problem.input,
+                            problem.order,
+                            dt,
+                            &options.sim,
+                            deadline,
+                        )
+                    });
+                    // Nothing sooner from here; from further on, perhaps.
+                    let Some(motion) = continued.flatten() else {
+                        continue;
+                    };
+                    // Found once the chain has run past the samples kept, it
+                    // comes too late.
+                    if Instant::now() > kept_until {
+                        continue;
+                    }
+                    let again = run_motion(motion, run.hold_steps);
+                    let verified = matches!(&again, Ok(Some(r)) if r.check.verified());
+                    if verified && runs_instead(&again, &attempted, options.clearance) {
+                        attempted = again;
+                    }
+                }
+            }
             // Every pass after the first runs the cycle searched again on
             // its own, when that is shorter and verifies.
             if let (Moving::Corridor(_), Ok(Some(ran))) = (moving, &attempted) {
@@ -670,7 +741,7 @@ fn synthesize_judged(
                         problem.order,
                         dt,
                         &options.sim,
-                        through_corridor.budget,
+                        crate::sim::search_budget(budget, problem.order),
                     )
                 });
                 if let Some(motion) = periodic.flatten() {
@@ -824,6 +895,40 @@ pub const CORRIDOR_BUDGET: SearchBudget = SearchBudget {
     floor: std::time::Duration::from_millis(90),
     share: 0.012,
 };
+
+/// A search made while the chain runs its motion through the corridor: in
+/// each round the motion is kept for `window` more, and the rest is
+/// searched again from the state the chain will be in there (see
+/// [`continued`]), to end before the chain gets there.
+#[derive(Clone, Copy, Debug)]
+pub struct MovingSearch {
+    /// The time each round keeps of the motion, and has to search.
+    pub window: Duration,
+    /// How many rounds; none turns the search off.
+    pub rounds: usize,
+}
+
+/// The search made while the chain moves. On the 120 fresh instances of
+/// orders 2 and 3 of mc-small and dense (`benches/held_out.py`, two runs),
+/// with the held search's budget halved, first cycles against the held
+/// search alone: geometric means 0.971 (order 2) and 0.945 (order 3), holds
+/// 0.26 s on average against 0.38 s. Four rounds gained under 1% more
+/// (one run: 0.962 against 0.968) and made the 300-trial campaign last 55
+/// to 59 s instead of 37 s; rounds of 0.2 s or 1 s gained no more.
+pub const MOVING_SEARCH: MovingSearch = MovingSearch {
+    window: Duration::from_millis(300),
+    rounds: 2,
+};
+
+/// The share of a round's window left for its search's last solve, which
+/// may end past the deadline.
+const MOVING_SEARCH_SLACK: f64 = 0.2;
+
+/// The share of the budget the search made while the chain is held gets
+/// when another is made while it moves (orders above one). With the whole
+/// budget, first cycles within 0.6% of these (two comparisons over the 120
+/// runs above) for holds 0.13 s longer; with a quarter, 0.9% later ones.
+const HELD_BUDGET_SHARE: f64 = 0.5;
 
 /// The share of the search budget a first-order chain's search gets: its
 /// first motion, at full speed along the shortest polyline through the
