@@ -807,23 +807,10 @@ pub(super) fn periodic_cycle(
         return None;
     }
     // The first state is the first sample of the cycle's first stage (a
-    // single step begins every stage): that stage is the start's, and its
-    // later samples, if any, are the first leg's. The first pass's steps
-    // seed the search: they solved.
-    let first = &corridor.list[cycle_start];
+    // single step begins every stage). The first pass's steps seed the
+    // search: they solved.
     let later = steps[cycle_start - 1] - 1;
-    let mut list = vec![first.clone()];
-    let mut seed = vec![];
-    if later > 0 {
-        // Its first sample has been made: its entry bounds no other.
-        list.push(Stage {
-            entry: first.inner.clone(),
-            ..first.clone()
-        });
-        seed.push(later as f64);
-    }
-    list.extend(corridor.list[cycle_start + 1..].iter().cloned());
-    seed.extend(steps[cycle_start..].iter().map(|&n| n as f64));
+    let (list, seed) = from_within(&corridor.list, steps, cycle_start, later);
     let own = Stages {
         all_visited: list.len(),
         list,
@@ -865,22 +852,11 @@ pub(super) fn continuation(
     if visited <= stage || (stage >= cycle_start && cycle_start == 0) {
         return None;
     }
-    // That stage is the start's, its later samples are the first leg's (as
-    // in `periodic_cycle`), and the stages after it follow.
-    let here = &list[stage];
-    let mut own = vec![here.clone()];
-    let mut seed = vec![];
-    if later > 0 {
-        own.push(Stage {
-            entry: here.inner.clone(),
-            ..here.clone()
-        });
-        seed.push(later as f64);
-    }
-    let first_after = own.len();
+    // That stage is the start's, and the stages after it follow.
+    let (mut own, mut seed) = from_within(list, steps, stage, later);
+    // Where a stage after `stage` now lies.
+    let first_after = own.len() + stage + 1 - list.len();
     let shift = |k: usize| k + first_after - stage - 1;
-    own.extend(list[stage + 1..].iter().cloned());
-    seed.extend(steps[stage..].iter().map(|&n| n as f64));
     let own_cycle_start = if stage < cycle_start {
         shift(cycle_start)
     } else {
@@ -902,6 +878,32 @@ pub(super) fn continuation(
     };
     let found = search(&own, chain, Some(seed))?;
     Some((own, found))
+}
+
+/// The stages of a search from a sample of `stage` with `later` of its
+/// samples after it, and their seed from `steps` (per stage after the
+/// start's): that stage is the start's, its later samples, if any, the first
+/// leg's, and the stages after it follow with their steps.
+fn from_within(
+    list: &[Stage],
+    steps: &[usize],
+    stage: usize,
+    later: usize,
+) -> (Vec<Stage>, Vec<f64>) {
+    let here = &list[stage];
+    let mut own = vec![here.clone()];
+    let mut seed = vec![];
+    if later > 0 {
+        // Its first sample has been made: its entry bounds no other.
+        own.push(Stage {
+            entry: here.inner.clone(),
+            ..here.clone()
+        });
+        seed.push(later as f64);
+    }
+    own.extend(list[stage + 1..].iter().cloned());
+    seed.extend(steps[stage..].iter().map(|&n| n as f64));
+    (own, seed)
 }
 
 /// The legs `part` of the corners' polyline split into runs in which axis
@@ -2069,13 +2071,9 @@ mod tests {
         );
     }
 
-    /// The cycle searched again on its own begins at the first pass's first
-    /// state and closes back on it, keeps its samples and inputs in the
-    /// stages' boxes and U, passes through the goal, and is no longer than
-    /// the first pass, whose stages after the visit began with time to
-    /// spare.
-    #[test]
-    fn the_cycle_searched_on_its_own_closes_on_the_first_pass_state() {
+    /// From the origin along a strip to a goal at its far end and back
+    /// through the strip: the square (the strip), the goal, the stages.
+    fn shuttle() -> (BoxRegion, BoxRegion, Stages) {
         let square = boxed(&[-1.0, -1.0], &[6.0, 1.0]);
         let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
         let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
@@ -2090,6 +2088,17 @@ mod tests {
             cycle_start: 2,
             all_visited: 3,
         };
+        (square, goal, corridor)
+    }
+
+    /// The cycle searched again on its own begins at the first pass's first
+    /// state and closes back on it, keeps its samples and inputs in the
+    /// stages' boxes and U, passes through the goal, and is no longer than
+    /// the first pass, whose stages after the visit began with time to
+    /// spare.
+    #[test]
+    fn the_cycle_searched_on_its_own_closes_on_the_first_pass_state() {
+        let (square, goal, corridor) = shuttle();
         let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
         let chain = double_integrator(&init, &input, 0.05);
         let first = corridor_reference(&corridor, &chain).expect("a motion");
@@ -2131,20 +2140,7 @@ mod tests {
     /// finished before the cycle begins again.
     #[test]
     fn a_motion_continued_from_its_sample_starts_there_and_closes_its_cycle() {
-        let square = boxed(&[-1.0, -1.0], &[6.0, 1.0]);
-        let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
-        let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
-        let corridor = Stages {
-            list: vec![
-                stage(&start, Some(&square)),
-                stage(&square, Some(&goal)),
-                stage(&goal, Some(&square)),
-                stage(&square, Some(&goal)),
-                stage(&goal, None),
-            ],
-            cycle_start: 2,
-            all_visited: 3,
-        };
+        let (square, goal, corridor) = shuttle();
         let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
         let chain = double_integrator(&init, &input, 0.05);
         let first = corridor_reference(&corridor, &chain).expect("a motion");
