@@ -44,7 +44,8 @@ pub struct SynthOptions {
     /// and shortcuts keep `plan.margin` and `plan.clearance`).
     pub clearance: f64,
     /// Time the corridor search may spend improving the witness's motion
-    /// (a first-order chain's, and the alternative lasso's, get a quarter).
+    /// (a first-order chain's, and the alternative lasso's, get a quarter;
+    /// from order 2 to 6, the search while the chain is held gets half).
     #[serde(skip)]
     pub search_budget: SearchBudget,
     /// The search made while the chain runs its motion through the corridor.
@@ -703,7 +704,7 @@ fn synthesize_judged(
                     let deadline = kept_until
                         .checked_sub(window.mul_f64(MOVING_SEARCH_SLACK))
                         .unwrap_or(kept_until);
-                    let continued = ran.check.verified().then(|| {
+                    let found = ran.check.verified().then(|| {
                         continued(
                             &ran.motion,
                             at,
@@ -715,8 +716,8 @@ fn synthesize_judged(
                             deadline,
                         )
                     });
-                    // Nothing sooner from here; from further on, perhaps.
-                    let Some(motion) = continued.flatten() else {
+                    // No motion from here; from further on, perhaps.
+                    let Some(motion) = found.flatten() else {
                         continue;
                     };
                     // Found once the chain has run past the samples kept, it
@@ -925,7 +926,7 @@ pub const MOVING_SEARCH: MovingSearch = MovingSearch {
 const MOVING_SEARCH_SLACK: f64 = 0.2;
 
 /// The share of the budget the search made while the chain is held gets
-/// when another is made while it moves (orders above one). With the whole
+/// when another is made while it moves (orders 2 to 6). With the whole
 /// budget, first cycles within 0.6% of these (two comparisons over the 120
 /// runs above) for holds 0.13 s longer; with a quarter, 0.9% later ones.
 const HELD_BUDGET_SHARE: f64 = 0.5;
