@@ -583,6 +583,8 @@ pub(super) struct Found {
     pub cycle: Reference,
     /// Steps per stage after the start's.
     pub steps: Vec<usize>,
+    /// Samples after the first kept in the start's stage.
+    pub held: usize,
 }
 
 /// The fastest motion found through the stages, or `None` when none was
@@ -729,6 +731,7 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
         prefix: s.prefix,
         cycle: s.cycle,
         steps,
+        held: held_samples(stages, chain),
     })
 }
 
@@ -820,8 +823,8 @@ pub(super) fn periodic_cycle(
 }
 
 /// A motion found through `corridor` in `steps` (steps per stage after the
-/// start's, from `from`), continued from its sample `at` (`chain.init` is
-/// its state there): searched again from that state through the rest of
+/// start's, `held` samples kept in the start's), continued from its sample
+/// `at`, counted from its start (`chain.init` is its state there): searched again from that state through the rest of
 /// its stages, seeded by the rest of its steps. When the sample lies in the
 /// cycle's first pass, that pass is finished and the cycle follows, so the
 /// first cycle may still be shortened. `None` when the sample lies in the
@@ -829,8 +832,8 @@ pub(super) fn periodic_cycle(
 /// is found; otherwise the stages searched and what was found.
 pub(super) fn continuation(
     corridor: &Stages,
-    from: &Chain,
     steps: &[usize],
+    held: usize,
     at: usize,
     chain: &Chain,
 ) -> Option<(Stages, Found)> {
@@ -839,7 +842,7 @@ pub(super) fn continuation(
         return None;
     }
     // The stage of sample `at` and how many of its samples follow it.
-    let mut end = held_samples(list, from);
+    let mut end = held;
     if at <= end {
         return None;
     }
@@ -855,8 +858,8 @@ pub(super) fn continuation(
     // That stage is the start's, and the stages after it follow.
     let (mut own, mut seed) = from_within(list, steps, stage, later);
     // Where a stage after `stage` now lies.
-    let first_after = own.len() + stage + 1 - list.len();
-    let shift = |k: usize| k + first_after - stage - 1;
+    let offset = own.len();
+    let shift = |k: usize| k + offset - list.len();
     let own_cycle_start = if stage < cycle_start {
         shift(cycle_start)
     } else {
@@ -2160,8 +2163,8 @@ mod tests {
                 init: &from,
                 ..double_integrator(&init, &input, 0.05)
             };
-            let (own, found) =
-                continuation(&corridor, &chain, &first.steps, at, &again).expect("a continuation");
+            let (own, found) = continuation(&corridor, &first.steps, first.held, at, &again)
+                .expect("a continuation");
             assert_eq!(own.list.len(), found.steps.len() + 1);
             let planned: Vec<&Vec<f64>> = found
                 .prefix
@@ -2202,10 +2205,10 @@ mod tests {
             init: &from,
             ..double_integrator(&init, &input, 0.05)
         };
-        assert!(continuation(&corridor, &chain, &first.steps, 0, &again).is_none());
+        assert!(continuation(&corridor, &first.steps, first.held, 0, &again).is_none());
         let visited = split + first.steps[1];
-        assert!(continuation(&corridor, &chain, &first.steps, visited, &again).is_none());
+        assert!(continuation(&corridor, &first.steps, first.held, visited, &again).is_none());
         let past: usize = first.steps.iter().sum::<usize>() + 1;
-        assert!(continuation(&corridor, &chain, &first.steps, past, &again).is_none());
+        assert!(continuation(&corridor, &first.steps, first.held, past, &again).is_none());
     }
 }

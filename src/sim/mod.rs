@@ -526,6 +526,10 @@ pub struct Motion {
 struct Searched {
     stages: corridor::Stages,
     steps: Vec<usize>,
+    /// Samples after the first kept in the start's stage.
+    held: usize,
+    /// The motion's sample the search started from (the start's stage).
+    first: usize,
 }
 
 impl Motion {
@@ -621,8 +625,7 @@ pub fn with_periodic_cycle(
     })
 }
 
-/// `motion` (found through the corridor from `init`) continued from its
-/// sample `at`: the samples before it are kept, and the rest is searched
+/// `motion` (found through the corridor) continued from its sample `at`: the samples before it are kept, and the rest is searched
 /// again from the state there until `deadline` (see
 /// [`corridor::continuation`]). `None` when the motion was not found
 /// through the corridor, `at` lies past its first cycle, or nothing is
@@ -630,11 +633,9 @@ pub fn with_periodic_cycle(
 ///
 /// A controller makes this search while the chain runs the samples kept,
 /// so it holds the chain for nothing as long as it ends before they do.
-#[allow(clippy::too_many_arguments)]
 pub fn continued(
     motion: &Motion,
     at: usize,
-    init: &[f64],
     u: &Shape,
     order: usize,
     dt: f64,
@@ -653,13 +654,18 @@ pub fn continued(
         floor: std::time::Duration::ZERO,
         share: 0.0,
     };
-    let from = corridor_chain(init, &scaled, order, dt, options, budget);
     let chain = corridor::Chain {
         deadline,
         ..corridor_chain(state, &scaled, order, dt, options, budget)
     };
-    let (stages, found) =
-        corridor::continuation(&searched.stages, &from, &searched.steps, at, &chain)?;
+    // The stages and steps count from the sample the search started from.
+    let (stages, found) = corridor::continuation(
+        &searched.stages,
+        &searched.steps,
+        searched.held,
+        at.checked_sub(searched.first)?,
+        &chain,
+    )?;
     let mut prefix = Reference {
         states: states[..at].iter().map(|&x| x.clone()).collect(),
         inputs: inputs[..at].iter().map(|&u| u.clone()).collect(),
@@ -673,6 +679,8 @@ pub fn continued(
         searched: Some(Searched {
             stages,
             steps: found.steps,
+            held: found.held,
+            first: at,
         }),
     })
 }
@@ -742,6 +750,8 @@ pub fn motion(
                 searched: Some(Searched {
                     stages,
                     steps: found.steps,
+                    held: found.held,
+                    first: 0,
                 }),
             }),
         );

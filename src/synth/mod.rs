@@ -708,7 +708,6 @@ fn synthesize_judged(
                         continued(
                             &ran.motion,
                             at,
-                            &problem.init,
                             &problem.input,
                             problem.order,
                             dt,
