@@ -3,8 +3,8 @@
 use std::collections::{HashMap, VecDeque};
 
 use super::route::{
-    clamped, leg, leg_length, nearest_neighbour, shortest_open_path, touching_open_path, two_opt,
-    Crossing, Station, EXACT_PATH_POINTS,
+    clamped, leg, leg_length, nearest_neighbour, placed_exactly, shortest_open_path,
+    touching_open_path, two_opt, Crossing, Station, EXACT_PATH_POINTS,
 };
 use super::{DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness};
 use crate::abstraction::{
@@ -566,6 +566,38 @@ fn route(
         .clone()
 }
 
+/// The length of the leg from `from` to recurring visit `k`, routed round
+/// the obstacles; infinite when there is none.
+fn routed_leg(
+    complex: &CellComplex,
+    legs: &mut Legs,
+    recur: &[Station],
+    from: (usize, &[f64]),
+    k: usize,
+) -> f64 {
+    route(complex, legs, recur, from, k).map_or(f64::INFINITY, |steps| {
+        leg_length(from.1, &steps, Some(&recur[k].point))
+    })
+}
+
+/// The length of the open path from `origin` through the recurring visits
+/// in the order of `tour`, its legs routed.
+fn routed_path(
+    complex: &CellComplex,
+    legs: &mut Legs,
+    origin: (usize, &[f64]),
+    recur: &[Station],
+    tour: &[usize],
+) -> f64 {
+    let mut from = origin;
+    let mut length = 0.0;
+    for &k in tour {
+        length += routed_leg(complex, legs, recur, from, k);
+        from = (recur[k].cell, &recur[k].point);
+    }
+    length
+}
+
 /// The shorter by its legs of `tour` and the exact shortest open path
 /// through the recurring visits from `origin` (a cell and its point), with
 /// its length.
@@ -578,8 +610,7 @@ fn exact_open_path(
 ) -> (Vec<usize>, f64) {
     let n = recur.len();
     let mut length = |from: usize, from_point: &[f64], k: usize| {
-        route(complex, legs, recur, (from, from_point), k)
-            .map_or(f64::INFINITY, |steps| leg_length(from_point, &steps))
+        routed_leg(complex, legs, recur, (from, from_point), k)
     };
     let first: Vec<f64> = (0..n).map(|k| length(origin.0, origin.1, k)).collect();
     let between: Vec<Vec<f64>> = recur
@@ -617,7 +648,27 @@ fn routed_open_path(
         }
         best = Some((length, order.clone(), recur.clone()));
         tour = order;
-        place_along(&tour, origin.1, places, &mut recur);
+        // The places for the new order: each moved in turn to suit its
+        // neighbours, or all at once by the linear program; the shorter by
+        // the legs themselves.
+        let mut along = recur.clone();
+        place_along(&tour, origin.1, places, &mut along);
+        recur = match placed_exactly(origin.1, &tour, &recur) {
+            Some(points) => {
+                let mut exact = recur;
+                for (station, point) in exact.iter_mut().zip(points) {
+                    station.point = point;
+                }
+                let by_lp = routed_path(complex, legs, origin, &exact, &tour);
+                let by_turns = routed_path(complex, legs, origin, &along, &tour);
+                if by_lp < by_turns - 1e-9 {
+                    exact
+                } else {
+                    along
+                }
+            }
+            None => along,
+        };
     }
     best.expect("one round at least")
 }
@@ -760,7 +811,7 @@ fn lasso(
             }
             let cell = from.map_or(from_cell, |f| f.cell);
             leg(complex, cell, point, to, Crossing::Nearest).map_or(f64::INFINITY, |steps| {
-                leg_length(point, &steps) - crate::geometry::max_axis_distance(point, &end)
+                leg_length(point, &steps, None) - crate::geometry::max_axis_distance(point, &end)
             })
         };
         if let Some((order, placed)) = touching_open_path(&last_reach, &recur_places, &mut detour) {
@@ -1018,7 +1069,7 @@ mod tests {
         let Ok(Realizability::Realizable(w)) = answer else {
             panic!("realizable: {answer:?}");
         };
-        let length = leg_length(&start, &w.prefix[1..]);
+        let length = leg_length(&start, &w.prefix[1..], None);
         assert!(length < 10.0, "the leg is {length} long");
     }
 

@@ -256,12 +256,22 @@ fn crossed(here: &[f64], piece: &Cell, visit: &Cell, crossing: Crossing) -> Vec<
 /// pulled in turn towards the middle of its neighbours (the last towards
 /// the point before it) where that makes the path no longer. Through the passages' centres instead, a leg
 /// through wide cells measured up to twice its length, and the open path
-/// was ordered by that.
-pub(super) fn leg_length(from: &[f64], steps: &[Cell]) -> f64 {
+/// was ordered by that. With `end`, the point in the visit is that one:
+/// the next leg starts there, so a path of legs is measured as it is run
+/// (to the visit's nearest point instead, the open path through eight
+/// large goals of mc-small 1049 was measured 8.1 and ran 16.1 s).
+pub(super) fn leg_length(from: &[f64], steps: &[Cell], end: Option<&[f64]>) -> f64 {
     let boxes: Vec<&Cell> = steps.iter().skip(1).step_by(2).collect();
     let mut points: Vec<Vec<f64>> = boxes.iter().map(|b| b.center()).collect();
+    let free = match (end, points.last_mut()) {
+        (Some(end), Some(last)) => {
+            *last = end.to_vec();
+            points.len() - 1
+        }
+        _ => points.len(),
+    };
     for _ in 0..LEG_SMOOTHING {
-        for i in 0..points.len() {
+        for i in 0..free {
             let before = if i == 0 { from } else { &points[i - 1] };
             let aim: Vec<f64> = match points.get(i + 1) {
                 Some(after) => before
@@ -294,6 +304,74 @@ pub(super) fn leg_length(from: &[f64], steps: &[Cell]) -> f64 {
 
 /// Rounds of pulling a leg's points straight in [`leg_length`].
 const LEG_SMOOTHING: usize = 8;
+
+/// The points of the visits of `order`, each in its visit box, that make
+/// the straight open path from `origin` through them in that order
+/// shortest by largest-axis distance: a linear program (Clarabel), with per
+/// leg `t_k` at least every axis's displacement, minimising the sum of the
+/// `t_k`. Exact where the straight legs miss the obstacles; elsewhere the
+/// caller measures the legs round them. `None` when the solver does not
+/// report a solution. `order` holds every visit of `recur` once; the points
+/// are returned by visit.
+pub(super) fn placed_exactly(
+    origin: &[f64],
+    order: &[usize],
+    recur: &[Station],
+) -> Option<Vec<Vec<f64>>> {
+    use clarabel::solver::SupportedConeT;
+    debug_assert_eq!(order.len(), recur.len());
+    let (m, d) = (order.len(), origin.len());
+    let point = |k: usize, j: usize| k * d + j;
+    let time = |k: usize| m * d + k;
+    let variables = m * d + m;
+    let mut triplets = Vec::with_capacity(m * d * 6 + 2 * m * d);
+    let mut b = Vec::with_capacity(4 * m * d);
+    // |p_k - p_{k-1}| <= t_k on every axis, p_{-1} the origin.
+    for k in 0..m {
+        for (j, &from) in origin.iter().enumerate() {
+            for sign in [1.0, -1.0] {
+                let row = b.len();
+                triplets.push((row, point(k, j), sign));
+                triplets.push((row, time(k), -1.0));
+                match k {
+                    0 => b.push(sign * from),
+                    _ => {
+                        triplets.push((row, point(k - 1, j), -sign));
+                        b.push(0.0);
+                    }
+                }
+            }
+        }
+    }
+    // Each point in its visit box.
+    for (k, &v) in order.iter().enumerate() {
+        let visit = &recur[v].visit;
+        for j in 0..d {
+            triplets.push((b.len(), point(k, j), 1.0));
+            b.push(visit.hi[j]);
+            triplets.push((b.len(), point(k, j), -1.0));
+            b.push(-visit.lo[j]);
+        }
+    }
+    let a = crate::sparse::csc(b.len(), variables, &mut triplets);
+    let p = crate::sparse::csc(variables, variables, &mut []);
+    let mut q = vec![0.0; variables];
+    q[m * d..].fill(1.0);
+    let cones = [SupportedConeT::NonnegativeConeT(b.len())];
+    let x = crate::sparse::solve(&p, &q, &a, &b, &cones, PLACEMENT_ITERATIONS)?;
+    // Clarabel keeps its constraints to a tolerance: the points are put
+    // back in their boxes exactly.
+    let mut points = vec![Vec::new(); recur.len()];
+    for (k, &v) in order.iter().enumerate() {
+        let p: Vec<f64> = (0..d).map(|j| x[point(k, j)]).collect();
+        points[v] = clamped(&p, &recur[v].visit);
+    }
+    Some(points)
+}
+
+/// Clarabel's iterations for [`placed_exactly`]; past them it gives no
+/// points, and the places found by moving each visit in turn stand.
+const PLACEMENT_ITERATIONS: u32 = 100;
 
 /// Most points [`shortest_open_path`] orders exactly.
 pub(super) const EXACT_PATH_POINTS: usize = 12;
@@ -560,7 +638,7 @@ mod tests {
                 steps.push(b.clone());
                 steps.push(b.clone());
             }
-            let length = leg_length(&from, &steps);
+            let length = leg_length(&from, &steps, None);
             let mut here = from.clone();
             let mut through_centres = 0.0;
             for b in &boxes {
@@ -573,6 +651,81 @@ mod tests {
                 .fold(0.0, f64::max);
             prop_assert!(length <= through_centres + 1e-9, "{length} > {through_centres}");
             prop_assert!(length >= straight - 1e-9, "{length} < {straight}");
+            // Ending at a point of the visit: no shorter than straight to
+            // it, no longer than through the centres and then to it.
+            let end: Vec<f64> = visit.lo.iter().zip(&visit.hi).map(|(l, h)| (3.0 * l + h) / 4.0).collect();
+            let to_end = leg_length(&from, &steps, Some(&end));
+            let mut here = from.clone();
+            let mut through_centres_to_end = 0.0;
+            for b in &boxes[..boxes.len() - 1] {
+                through_centres_to_end += max_axis_distance(&here, &b.center());
+                here = b.center();
+            }
+            through_centres_to_end += max_axis_distance(&here, &end);
+            prop_assert!(to_end <= through_centres_to_end + 1e-9, "{to_end} > {through_centres_to_end}");
+            prop_assert!(to_end >= max_axis_distance(&from, &end) - 1e-9);
+        }
+
+        /// The placed points lie in their boxes and make a path no longer
+        /// than through any points of a lattice on the boxes (every choice of
+        /// one point per box, tried); with one box, exactly the distance to it.
+        #[test]
+        fn the_placed_points_make_the_shortest_path_in_their_order(
+            origin in prop::collection::vec(-10.0..10.0f64, 2),
+            corners in prop::collection::vec(
+                (prop::collection::vec(-10.0..10.0f64, 2), prop::collection::vec(prop_oneof![Just(0.0), 0.0..5.0f64], 2)),
+                1..4,
+            ),
+        ) {
+            let recur: Vec<Station> = corners
+                .iter()
+                .map(|(lo, size)| {
+                    let visit = Cell {
+                        lo: lo.clone(),
+                        hi: lo.iter().zip(size).map(|(l, s)| l + s).collect(),
+                    };
+                    Station { cell: 0, point: visit.center(), visit }
+                })
+                .collect();
+            let order: Vec<usize> = (0..recur.len()).rev().collect();
+            let points = placed_exactly(&origin, &order, &recur).expect("a feasible program");
+            let length_of = |points: &[Vec<f64>]| {
+                let mut here = origin.as_slice();
+                let mut length = 0.0;
+                for &k in &order {
+                    length += max_axis_distance(here, &points[k]);
+                    here = &points[k];
+                }
+                length
+            };
+            for (p, s) in points.iter().zip(&recur) {
+                prop_assert!((0..2).all(|j| s.visit.lo[j] <= p[j] && p[j] <= s.visit.hi[j]));
+            }
+            let placed = length_of(&points);
+            // Every choice of lattice points, one per box.
+            const SIDE: usize = 5;
+            let lattice = |s: &Station| -> Vec<Vec<f64>> {
+                let at = |j: usize, i: usize| s.visit.lo[j] + (s.visit.hi[j] - s.visit.lo[j]) * i as f64 / (SIDE - 1) as f64;
+                (0..SIDE * SIDE).map(|i| vec![at(0, i % SIDE), at(1, i / SIDE)]).collect()
+            };
+            let lattices: Vec<Vec<Vec<f64>>> = recur.iter().map(lattice).collect();
+            let mut choice = vec![0usize; recur.len()];
+            loop {
+                let chosen: Vec<Vec<f64>> = choice.iter().zip(&lattices).map(|(&i, l)| l[i].clone()).collect();
+                let through = length_of(&chosen);
+                // To Clarabel's tolerance.
+                prop_assert!(placed <= through + 1e-6 * (1.0 + through), "{placed} > {through}");
+                let Some(k) = (0..choice.len()).find(|&k| choice[k] + 1 < SIDE * SIDE) else { break };
+                choice[k] += 1;
+                choice[..k].fill(0);
+            }
+            if recur.len() == 1 {
+                let visit = &recur[0].visit;
+                let gap = (0..2)
+                    .map(|j| (visit.lo[j] - origin[j]).max(origin[j] - visit.hi[j]).max(0.0))
+                    .fold(0.0, f64::max);
+                prop_assert!((placed - gap).abs() < 1e-6 * (1.0 + gap), "{placed} against {gap}");
+            }
         }
 
         /// Crossing towards the visit lands in the passage, no farther (by
