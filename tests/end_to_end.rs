@@ -377,6 +377,25 @@ fn seen_after_the_hold(name: &str, options: &SynthOptions) -> f64 {
     run.check.unwrap().all_visited_at[0] - run.hold_steps as f64 * dt
 }
 
+/// A fresh instance of the mc-small set (`chainsynth gen --conf
+/// benches/results/trialconf-mc-small-300.json --seed 1049`; first order,
+/// eight large goals in the plane, no obstacles). Its tour was ordered by
+/// legs measured to each visit's nearest point while the next leg left
+/// from the visit's own point, and every goal was seen 14.44 s after the
+/// hold. Measured as it is run, with the visits placed by the linear
+/// program, the lasso with a visit per goal takes the best order and
+/// places (13.79 s of straight legs, proven by
+/// `benches/first_order_tour_bound.py`), and the run sees every goal
+/// 13.96 s after the hold.
+#[test]
+fn a_first_order_tour_through_large_goals_is_ordered_as_it_is_run() {
+    let seen = seen_after_the_hold("mc-small-seed-1049.json", &SynthOptions::default());
+    assert!(
+        (13.79..14.25).contains(&seen),
+        "every goal seen {seen} s after the hold"
+    );
+}
+
 /// A fresh instance of the dense set (`chainsynth gen --conf
 /// benches/results/trialconf-dense-200.json --seed 1222`; order 2, two
 /// goals in 3-D). The search made while the chain is held is starved (a
@@ -454,18 +473,16 @@ fn a_chain_of_order_three_turns_a_corner_through_its_own_stage_when_sooner() {
     assert!(seen < 5.8, "the goal seen {seen} s after the hold");
 }
 
-/// mc-small 019 (order 2, three goals). Once the motion is chosen, its
-/// cycle is searched again on its own while the first pass runs, from the
-/// state where that pass began, and every pass after the first runs it: the
-/// periodic part of the run begins once the first pass is over (27 to 28 s
-/// into the run), after every goal was first seen (10 to 11 s), and each of
-/// its passes takes 14.3 s (five runs, debug and release). This test ran
-/// on mc-small 018 until its witness's own cycle came out about as short as
-/// the one searched again (15.8 s against 15.5 to 16.4 s), which was then
-/// not always run.
+/// mc-small 018 (order 2, eight goals in 3-D). The first search spends its
+/// time on the first cycle: the stages after its last visit begin with
+/// time to spare and are shortened last, and each pass of the cycle lasted
+/// 22.0 to 29.0 s over four runs. Searched again on its own while the first
+/// pass runs, from the state where that pass began, the cycle took 18.0 to
+/// 20.8 s (19.2 s with the budget below). Every pass after the first runs it, so the periodic part of the
+/// run begins once the first pass is over, after every goal was first seen.
 #[test]
 fn the_cycle_after_the_first_pass_is_searched_again_on_its_own() {
-    let p = data_problem("instances/mc-small/019.json");
+    let p = data_problem("instances/mc-small/018.json");
     let options = searching(2);
     let run = synthesize(&p, &options);
     assert!(run.verified(), "{:?}", run.failure);
@@ -474,5 +491,5 @@ fn the_cycle_after_the_first_pass_is_searched_again_on_its_own() {
     let seen = run.check.unwrap().all_visited_at;
     assert!(starts[0] as f64 * dt > seen[0], "{starts:?} {seen:?}");
     let period = (starts[1] - starts[0]) as f64 * dt;
-    assert!(period < 17.0, "each pass after the first takes {period} s");
+    assert!(period < 21.9, "each pass after the first takes {period} s");
 }

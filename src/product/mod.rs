@@ -342,6 +342,10 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
                 regions: &regions,
                 obstacles: &obstacles,
                 start,
+                tour: match problem.order {
+                    1 => reach::TourMeasure::AsRun,
+                    _ => reach::TourMeasure::ToNearest,
+                },
             };
             reach::decide(&world, &task, options, may_stamp, &mut stats)
         }

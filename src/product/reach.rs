@@ -18,6 +18,25 @@ pub(super) struct BoxWorld<'a> {
     pub regions: &'a [(String, BoxRegion)],
     pub obstacles: &'a [(String, BoxRegion)],
     pub start: &'a [f64],
+    /// How the witness's tour is measured while it is ordered.
+    pub tour: TourMeasure,
+}
+
+/// How the legs of the witness's open path through its recurring visits
+/// are measured while it is ordered, and how its visits are placed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum TourMeasure {
+    /// Each leg to the point it ends at, where the next leg starts, and the
+    /// visits placed in turn or all at once by a linear program: the path
+    /// as it is run, the time of a first-order chain at full speed.
+    AsRun,
+    /// Each leg to its visit's nearest point, and the visits placed in
+    /// turn. Optimistic towards large goals, but kept for chains of order
+    /// two or more: measured as run, the tours of scale-order's s3 worlds
+    /// took shortcuts that turned back on themselves, and orders 8 to 12
+    /// saw every goal 5 to 13 s later (r11-s3: 29.6 against 42.8 s;
+    /// orders 2 and 3 of the fresh instances: no change, 1.004 and 0.997).
+    ToNearest,
 }
 
 /// Decides a reach-or-recur task; `proof_may_be_stamped` says whether a
@@ -35,6 +54,7 @@ pub(super) fn decide(
         regions,
         obstacles,
         start,
+        tour,
     } = *world;
     // Positions by name: linear scans per goal are quadratic with 10^4 goals.
     let positions: std::collections::HashMap<&str, usize> = regions
@@ -132,6 +152,7 @@ pub(super) fn decide(
         obstacles: &obstacle_boxes,
         start,
         start_cell,
+        tour,
     };
     let mut witness = lasso(
         &ground,
@@ -527,13 +548,15 @@ fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> (f64
 /// bits.
 struct Legs {
     crossing: Crossing,
+    measure: TourMeasure,
     routed: HashMap<Vec<u64>, Option<Vec<Cell>>>,
 }
 
 impl Legs {
-    fn new(crossing: Crossing) -> Legs {
+    fn new(crossing: Crossing, measure: TourMeasure) -> Legs {
         Legs {
             crossing,
+            measure,
             routed: HashMap::new(),
         }
     }
@@ -575,9 +598,12 @@ fn routed_leg(
     from: (usize, &[f64]),
     k: usize,
 ) -> f64 {
-    route(complex, legs, recur, from, k).map_or(f64::INFINITY, |steps| {
-        leg_length(from.1, &steps, Some(&recur[k].point))
-    })
+    let end = match legs.measure {
+        TourMeasure::AsRun => Some(recur[k].point.as_slice()),
+        TourMeasure::ToNearest => None,
+    };
+    route(complex, legs, recur, from, k)
+        .map_or(f64::INFINITY, |steps| leg_length(from.1, &steps, end))
 }
 
 /// The length of the open path from `origin` through the recurring visits
@@ -653,7 +679,11 @@ fn routed_open_path(
         // the legs themselves.
         let mut along = recur.clone();
         place_along(&tour, origin.1, places, &mut along);
-        recur = match placed_exactly(origin.1, &tour, &recur) {
+        let exactly = match legs.measure {
+            TourMeasure::AsRun => placed_exactly(origin.1, &tour, &recur),
+            TourMeasure::ToNearest => None,
+        };
+        recur = match exactly {
             Some(points) => {
                 let mut exact = recur;
                 for (station, point) in exact.iter_mut().zip(points) {
@@ -714,13 +744,14 @@ fn points(recur: &[Station]) -> Vec<Vec<f64>> {
 }
 
 /// Where lassos are built: the decomposition, the obstacles, the start
-/// and its cell.
+/// and its cell, and how tours are measured there.
 #[derive(Clone, Copy)]
 struct Ground<'a> {
     complex: &'a CellComplex,
     obstacles: &'a [BoxRegion],
     start: &'a [f64],
     start_cell: usize,
+    tour: TourMeasure,
 }
 
 /// The lasso: start, the reach visits, then a short tour of the recurring
@@ -737,6 +768,7 @@ fn lasso(
         obstacles,
         start,
         start_cell,
+        tour: measure,
     } = *ground;
     // Reach visits by nearest neighbour, each at its place nearest the last.
     let mut reach: Vec<Station> = Vec::with_capacity(reach_places.len());
@@ -795,7 +827,7 @@ fn lasso(
     place_along(&tour, &last_reach, &recur_places, &mut recur);
     // Legs to recurring visits, each routed once for the places they have.
     let from_cell = reach.last().map_or(start_cell, |s| s.cell);
-    let mut legs = Legs::new(Crossing::Nearest);
+    let mut legs = Legs::new(Crossing::Nearest, measure);
     // Every goal is first seen along the open path: order it exactly by
     // the lengths of the legs themselves (see `routed_open_path`), from the
     // tour and from the open path that chooses its places and order at
@@ -831,7 +863,7 @@ fn lasso(
             &reach,
             &recur,
             &tour,
-            Legs::new(Crossing::TowardVisit),
+            Legs::new(Crossing::TowardVisit, measure),
         )
         .filter(|t| t.prefix != witness.prefix || t.cycle != witness.cycle)
         .map(Box::new);
@@ -867,7 +899,7 @@ fn lasso(
             best = Some((length, order, placed.clone()));
         }
         if let Some((_, order, placed)) = best.filter(|b| b.1 != tour) {
-            let legs = Legs::new(Crossing::Nearest);
+            let legs = Legs::new(Crossing::Nearest, measure);
             witness.alternative = join(ground, &reach, &placed, &order, legs).map(Box::new);
         }
     }
@@ -1005,6 +1037,7 @@ mod tests {
             regions: &regions,
             obstacles: &obstacles,
             start: &[7.70893, 4.29788, 1.13726],
+            tour: TourMeasure::AsRun,
         };
         let task = ReachTask {
             recur: vec!["a".into(), "b".into()],
@@ -1059,6 +1092,7 @@ mod tests {
             regions: &regions,
             obstacles: &obstacles,
             start: &start,
+            tour: TourMeasure::AsRun,
         };
         let task = ReachTask {
             recur: vec!["g".into()],
@@ -1108,6 +1142,7 @@ mod tests {
             regions: &regions,
             obstacles: &obstacles,
             start: &[-9.55345, 5.37148],
+            tour: TourMeasure::AsRun,
         };
         let task = ReachTask {
             recur: regions.iter().map(|(n, _)| n.clone()).collect(),
@@ -1146,6 +1181,7 @@ mod tests {
             regions: &regions,
             obstacles: &[],
             start: &start,
+            tour: TourMeasure::AsRun,
         };
         let witness = |recur: &[&str]| {
             let task = ReachTask {
@@ -1199,6 +1235,7 @@ mod tests {
             regions: &regions,
             obstacles: &obstacles,
             start: &start,
+            tour: TourMeasure::AsRun,
         };
         for task in [
             ReachTask {
