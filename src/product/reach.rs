@@ -832,9 +832,12 @@ fn lasso(
     // the lengths of the legs themselves (see `routed_open_path`), from the
     // tour and from the open path that chooses its places and order at
     // once, touching each visit where it is nearest; the shorter is kept.
+    // Measured as run, the path is also ordered by legs measured to each
+    // visit's nearest point, and kept if that runs shorter: the two settle
+    // in different orders (mc-small 036, first order: 20.67 s ordered as
+    // run alone, 18.77 s by the nearest points).
     if (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
         let origin = (from_cell, last_reach.as_slice());
-        let mut best = routed_open_path(complex, &mut legs, origin, &recur_places, tour, recur);
         // Straight ways that meet an obstacle are measured round it.
         let mut detour = |from: Option<&Station>, point: &[f64], to: &Station| {
             let end = clamped(point, &to.visit);
@@ -846,13 +849,25 @@ fn lasso(
                 leg_length(point, &steps, None) - crate::geometry::max_axis_distance(point, &end)
             })
         };
-        if let Some((order, placed)) = touching_open_path(&last_reach, &recur_places, &mut detour) {
-            let other = routed_open_path(complex, &mut legs, origin, &recur_places, order, placed);
-            if other.0 < best.0 - 1e-9 {
-                best = other;
+        let touching = touching_open_path(&last_reach, &recur_places, &mut detour);
+        let measures: &[TourMeasure] = match measure {
+            TourMeasure::AsRun => &[TourMeasure::AsRun, TourMeasure::ToNearest],
+            TourMeasure::ToNearest => &[TourMeasure::ToNearest],
+        };
+        let mut best: Option<(f64, Vec<usize>, Vec<Station>)> = None;
+        for &ordered_by in measures {
+            let mut ordering = Legs::new(Crossing::Nearest, ordered_by);
+            let starts = std::iter::once((tour.clone(), recur.clone())).chain(touching.clone());
+            for (order, placed) in starts {
+                let (_, order, placed) =
+                    routed_open_path(complex, &mut ordering, origin, &recur_places, order, placed);
+                let length = routed_path(complex, &mut legs, origin, &placed, &order);
+                if best.as_ref().is_none_or(|b| length < b.0 - 1e-9) {
+                    best = Some((length, order, placed));
+                }
             }
         }
-        (_, tour, recur) = best;
+        (_, tour, recur) = best.expect("one start at least");
     }
     let mut witness = join(ground, &reach, &recur, &tour, legs)?;
     // The same order through the same places, its legs crossing towards
