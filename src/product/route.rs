@@ -258,8 +258,9 @@ fn crossed(here: &[f64], piece: &Cell, visit: &Cell, crossing: Crossing) -> Vec<
 /// through wide cells measured up to twice its length, and the open path
 /// was ordered by that. With `end`, the point in the visit is that one:
 /// the next leg starts there, so a path of legs is measured as it is run
-/// (to the visit's nearest point instead, the open path through eight
-/// large goals of mc-small 1049 was measured 8.1 and ran 16.1 s).
+/// (to the visit's nearest point instead, the open path through the eight
+/// large goals of `tests/data/worlds/mc-small-seed-1049.json` was measured
+/// 8.1 and ran 16.1 s).
 pub(super) fn leg_length(from: &[f64], steps: &[Cell], end: Option<&[f64]>) -> f64 {
     let boxes: Vec<&Cell> = steps.iter().skip(1).step_by(2).collect();
     let mut points: Vec<Vec<f64>> = boxes.iter().map(|b| b.center()).collect();
