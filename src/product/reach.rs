@@ -834,8 +834,8 @@ fn lasso(
     // once, touching each visit where it is nearest; the shorter is kept.
     // Measured as run, the path is also ordered by legs measured to each
     // visit's nearest point, and kept if that runs shorter: the two settle
-    // in different orders (mc-small 036, first order: 20.67 s ordered as
-    // run alone, 18.77 s by the nearest points).
+    // in different orders (fresh mc-small 1107, first order: 11.50 s
+    // ordered as run alone, 10.91 s with both).
     if (2..=EXACT_PATH_POINTS).contains(&tour.len()) {
         let origin = (from_cell, last_reach.as_slice());
         // Straight ways that meet an obstacle are measured round it.
