@@ -548,15 +548,13 @@ fn best_place(places: &[Station], before: &[f64], after: Option<&[f64]>) -> (f64
 /// bits.
 struct Legs {
     crossing: Crossing,
-    measure: TourMeasure,
     routed: HashMap<Vec<u64>, Option<Vec<Cell>>>,
 }
 
 impl Legs {
-    fn new(crossing: Crossing, measure: TourMeasure) -> Legs {
+    fn new(crossing: Crossing) -> Legs {
         Legs {
             crossing,
-            measure,
             routed: HashMap::new(),
         }
     }
@@ -590,15 +588,17 @@ fn route(
 }
 
 /// The length of the leg from `from` to recurring visit `k`, routed round
-/// the obstacles; infinite when there is none.
+/// the obstacles and measured as `measure` says; infinite when there is
+/// none.
 fn routed_leg(
     complex: &CellComplex,
     legs: &mut Legs,
+    measure: TourMeasure,
     recur: &[Station],
     from: (usize, &[f64]),
     k: usize,
 ) -> f64 {
-    let end = match legs.measure {
+    let end = match measure {
         TourMeasure::AsRun => Some(recur[k].point.as_slice()),
         TourMeasure::ToNearest => None,
     };
@@ -607,10 +607,11 @@ fn routed_leg(
 }
 
 /// The length of the open path from `origin` through the recurring visits
-/// in the order of `tour`, its legs routed.
+/// in the order of `tour`, its legs routed and measured as `measure` says.
 fn routed_path(
     complex: &CellComplex,
     legs: &mut Legs,
+    measure: TourMeasure,
     origin: (usize, &[f64]),
     recur: &[Station],
     tour: &[usize],
@@ -618,7 +619,7 @@ fn routed_path(
     let mut from = origin;
     let mut length = 0.0;
     for &k in tour {
-        length += routed_leg(complex, legs, recur, from, k);
+        length += routed_leg(complex, legs, measure, recur, from, k);
         from = (recur[k].cell, &recur[k].point);
     }
     length
@@ -626,17 +627,18 @@ fn routed_path(
 
 /// The shorter by its legs of `tour` and the exact shortest open path
 /// through the recurring visits from `origin` (a cell and its point), with
-/// its length.
+/// its length, its legs measured as `measure` says.
 fn exact_open_path(
     complex: &CellComplex,
     legs: &mut Legs,
+    measure: TourMeasure,
     origin: (usize, &[f64]),
     recur: &[Station],
     tour: &[usize],
 ) -> (Vec<usize>, f64) {
     let n = recur.len();
     let mut length = |from: usize, from_point: &[f64], k: usize| {
-        routed_leg(complex, legs, recur, (from, from_point), k)
+        routed_leg(complex, legs, measure, recur, (from, from_point), k)
     };
     let first: Vec<f64> = (0..n).map(|k| length(origin.0, origin.1, k)).collect();
     let between: Vec<Vec<f64>> = recur
@@ -657,10 +659,12 @@ fn exact_open_path(
 /// `tour` and its places `recur`: ordered exactly by the lengths of its
 /// legs (around obstacles, not straight) where that is shorter, then the
 /// places chosen again for the new order, as long as the path gets
-/// shorter. Returns its length, order and places.
+/// shorter, its legs measured as `measure` says (as run, the linear
+/// program may place the visits too). Returns its length, order and places.
 fn routed_open_path(
     complex: &CellComplex,
     legs: &mut Legs,
+    measure: TourMeasure,
     origin: (usize, &[f64]),
     places: &[Vec<Station>],
     mut tour: Vec<usize>,
@@ -668,7 +672,7 @@ fn routed_open_path(
 ) -> (f64, Vec<usize>, Vec<Station>) {
     let mut best: Option<(f64, Vec<usize>, Vec<Station>)> = None;
     for _ in 0..TOUR_REFINEMENTS {
-        let (order, length) = exact_open_path(complex, legs, origin, &recur, &tour);
+        let (order, length) = exact_open_path(complex, legs, measure, origin, &recur, &tour);
         if best.as_ref().is_some_and(|b| length >= b.0 - 1e-9) {
             break;
         }
@@ -679,7 +683,7 @@ fn routed_open_path(
         // the legs themselves.
         let mut along = recur.clone();
         place_along(&tour, origin.1, places, &mut along);
-        let exactly = match legs.measure {
+        let exactly = match measure {
             TourMeasure::AsRun => placed_exactly(origin.1, &tour, &recur),
             TourMeasure::ToNearest => None,
         };
@@ -689,8 +693,8 @@ fn routed_open_path(
                 for (station, point) in exact.iter_mut().zip(points) {
                     station.point = point;
                 }
-                let by_lp = routed_path(complex, legs, origin, &exact, &tour);
-                let by_turns = routed_path(complex, legs, origin, &along, &tour);
+                let by_lp = routed_path(complex, legs, measure, origin, &exact, &tour);
+                let by_turns = routed_path(complex, legs, measure, origin, &along, &tour);
                 if by_lp < by_turns - 1e-9 {
                     exact
                 } else {
@@ -827,7 +831,7 @@ fn lasso(
     place_along(&tour, &last_reach, &recur_places, &mut recur);
     // Legs to recurring visits, each routed once for the places they have.
     let from_cell = reach.last().map_or(start_cell, |s| s.cell);
-    let mut legs = Legs::new(Crossing::Nearest, measure);
+    let mut legs = Legs::new(Crossing::Nearest);
     // Every goal is first seen along the open path: order it exactly by
     // the lengths of the legs themselves (see `routed_open_path`), from the
     // tour and from the open path that chooses its places and order at
@@ -856,12 +860,18 @@ fn lasso(
         };
         let mut best: Option<(f64, Vec<usize>, Vec<Station>)> = None;
         for &ordered_by in measures {
-            let mut ordering = Legs::new(Crossing::Nearest, ordered_by);
             let starts = std::iter::once((tour.clone(), recur.clone())).chain(touching.clone());
             for (order, placed) in starts {
-                let (_, order, placed) =
-                    routed_open_path(complex, &mut ordering, origin, &recur_places, order, placed);
-                let length = routed_path(complex, &mut legs, origin, &placed, &order);
+                let (_, order, placed) = routed_open_path(
+                    complex,
+                    &mut legs,
+                    ordered_by,
+                    origin,
+                    &recur_places,
+                    order,
+                    placed,
+                );
+                let length = routed_path(complex, &mut legs, measure, origin, &placed, &order);
                 if best.as_ref().is_none_or(|b| length < b.0 - 1e-9) {
                     best = Some((length, order, placed));
                 }
@@ -878,7 +888,7 @@ fn lasso(
             &reach,
             &recur,
             &tour,
-            Legs::new(Crossing::TowardVisit, measure),
+            Legs::new(Crossing::TowardVisit),
         )
         .filter(|t| t.prefix != witness.prefix || t.cycle != witness.cycle)
         .map(Box::new);
@@ -914,7 +924,7 @@ fn lasso(
             best = Some((length, order, placed.clone()));
         }
         if let Some((_, order, placed)) = best.filter(|b| b.1 != tour) {
-            let legs = Legs::new(Crossing::Nearest, measure);
+            let legs = Legs::new(Crossing::Nearest);
             witness.alternative = join(ground, &reach, &placed, &order, legs).map(Box::new);
         }
     }
