@@ -654,7 +654,12 @@ mod tests {
             prop_assert!(length >= straight - 1e-9, "{length} < {straight}");
             // Ending at a point of the visit: no shorter than straight to
             // it, no longer than through the centres and then to it.
-            let end: Vec<f64> = visit.lo.iter().zip(&visit.hi).map(|(l, h)| (3.0 * l + h) / 4.0).collect();
+            let end: Vec<f64> = visit
+                .lo
+                .iter()
+                .zip(&visit.hi)
+                .map(|(l, h)| (3.0 * l + h) / 4.0)
+                .collect();
             let to_end = leg_length(&from, &steps, Some(&end));
             let mut here = from.clone();
             let mut through_centres_to_end = 0.0;
@@ -663,7 +668,10 @@ mod tests {
                 here = b.center();
             }
             through_centres_to_end += max_axis_distance(&here, &end);
-            prop_assert!(to_end <= through_centres_to_end + 1e-9, "{to_end} > {through_centres_to_end}");
+            prop_assert!(
+                to_end <= through_centres_to_end + 1e-9,
+                "{to_end} > {through_centres_to_end}"
+            );
             prop_assert!(to_end >= max_axis_distance(&from, &end) - 1e-9);
         }
 
@@ -674,7 +682,10 @@ mod tests {
         fn the_placed_points_make_the_shortest_path_in_their_order(
             origin in prop::collection::vec(-10.0..10.0f64, 2),
             corners in prop::collection::vec(
-                (prop::collection::vec(-10.0..10.0f64, 2), prop::collection::vec(prop_oneof![Just(0.0), 0.0..5.0f64], 2)),
+                (
+                    prop::collection::vec(-10.0..10.0f64, 2),
+                    prop::collection::vec(prop_oneof![Just(0.0), 0.0..5.0f64], 2),
+                ),
                 1..4,
             ),
         ) {
@@ -706,17 +717,23 @@ mod tests {
             // Every choice of lattice points, one per box.
             const SIDE: usize = 5;
             let lattice = |s: &Station| -> Vec<Vec<f64>> {
-                let at = |j: usize, i: usize| s.visit.lo[j] + (s.visit.hi[j] - s.visit.lo[j]) * i as f64 / (SIDE - 1) as f64;
+                let at = |j: usize, i: usize| {
+                    let share = i as f64 / (SIDE - 1) as f64;
+                    s.visit.lo[j] + (s.visit.hi[j] - s.visit.lo[j]) * share
+                };
                 (0..SIDE * SIDE).map(|i| vec![at(0, i % SIDE), at(1, i / SIDE)]).collect()
             };
             let lattices: Vec<Vec<Vec<f64>>> = recur.iter().map(lattice).collect();
             let mut choice = vec![0usize; recur.len()];
             loop {
-                let chosen: Vec<Vec<f64>> = choice.iter().zip(&lattices).map(|(&i, l)| l[i].clone()).collect();
+                let chosen: Vec<Vec<f64>> =
+                    choice.iter().zip(&lattices).map(|(&i, l)| l[i].clone()).collect();
                 let through = length_of(&chosen);
                 // To Clarabel's tolerance.
                 prop_assert!(placed <= through + 1e-6 * (1.0 + through), "{placed} > {through}");
-                let Some(k) = (0..choice.len()).find(|&k| choice[k] + 1 < SIDE * SIDE) else { break };
+                let Some(k) = (0..choice.len()).find(|&k| choice[k] + 1 < SIDE * SIDE) else {
+                    break;
+                };
                 choice[k] += 1;
                 choice[..k].fill(0);
             }

@@ -824,8 +824,9 @@ pub(super) fn periodic_cycle(
 
 /// A motion found through `corridor` in `steps` (steps per stage after the
 /// start's, `held` samples kept in the start's), continued from its sample
-/// `at`, counted from its start (`chain.init` is its state there): searched again from that state through the rest of
-/// its stages, seeded by the rest of its steps. When the sample lies in the
+/// `at`, counted from its start (`chain.init` is its state there):
+/// searched again from that state through the rest of its stages, seeded
+/// by the rest of its steps. When the sample lies in the
 /// cycle's first pass, that pass is finished and the cycle follows, so the
 /// first cycle may still be shortened. `None` when the sample lies in the
 /// start's stage or after the first visit of every region, or no motion

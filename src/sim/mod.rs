@@ -625,8 +625,9 @@ pub fn with_periodic_cycle(
     })
 }
 
-/// `motion` (found through the corridor) continued from its sample `at`: the samples before it are kept, and the rest is searched
-/// again from the state there until `deadline` (see
+/// `motion` (found through the corridor) continued from its sample `at`:
+/// the samples before it are kept, and the rest is searched again from
+/// the state there until `deadline` (see
 /// [`corridor::continuation`]). `None` when the motion was not found
 /// through the corridor, `at` lies past its first cycle, or nothing is
 /// found.
