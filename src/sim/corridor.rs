@@ -549,6 +549,25 @@ const LATE_BISECTION_STEPS: usize = 3;
 /// The highest order measured to gain from [`LATE_BISECTION_STEPS`].
 const LATE_BISECTION_MAX_ORDER: usize = 3;
 
+/// The highest order whose first search (the one made while the chain is
+/// held) takes [`LATE_BISECTION_STEPS`]; see [`first_search_leaves_late_spare`].
+const FIRST_SEARCH_LATE_BISECTION_MAX_ORDER: usize = 2;
+
+/// Whether the first search of a chain of `order` (the one made while it
+/// is held) leaves the stages after the first cycle's last visit their
+/// time to spare, while the searches seeded from it (made while it moves,
+/// and the cycle's own) still take [`LATE_BISECTION_STEPS`]. Left so, the
+/// late stages of an order-3 chain leave the searches made while it moves
+/// room to shorten the first cycle: over the 65 fresh order-3 runs of
+/// mc-small and dense (`benches/held_out.py`'s instances), every goal was
+/// seen sooner by geometric means of 0.978 to 0.990 in seven runs, and the
+/// chain was held 0.02 s less. Order 2 gained 0.4%, and keeps the steps.
+/// The cycles after the first came out 13% longer, 4 to 7% with the
+/// cycle's own search given more time (`synth` does).
+pub fn first_search_leaves_late_spare(order: usize) -> bool {
+    (FIRST_SEARCH_LATE_BISECTION_MAX_ORDER + 1..=LATE_BISECTION_MAX_ORDER).contains(&order)
+}
+
 /// Highest order whose programs the structured interior-point method solves
 /// (see [`AxisSolver::Structured`]), so that the search does more in its
 /// budget: on the 119 realizable runs of mc-small, dense and scale-order, 19
@@ -698,6 +717,7 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
     };
     let feasible = |c: &[usize], level: usize| solve(c, level).map(|s| s.usage);
     let late_bisection = match chain.order {
+        order if !seeded && first_search_leaves_late_spare(order) => 0,
         ..=LATE_BISECTION_MAX_ORDER => LATE_BISECTION_STEPS,
         _ => 0,
     };

@@ -11,7 +11,9 @@ use crate::control::{discretize, input_bound, Gain, Model, Profile};
 mod axis;
 mod corridor;
 
-pub use corridor::{search_budget, Dropping, FreeSpace, STRUCTURED_MAX_ORDER};
+pub use corridor::{
+    first_search_leaves_late_spare, search_budget, Dropping, FreeSpace, STRUCTURED_MAX_ORDER,
+};
 
 use crate::abstraction::Cell;
 use crate::geometry::{BoxRegion, Shape};

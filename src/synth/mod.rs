@@ -741,7 +741,10 @@ fn synthesize_judged(
                         problem.order,
                         dt,
                         &options.sim,
-                        crate::sim::search_budget(budget, problem.order),
+                        crate::sim::search_budget(
+                            periodic_budget(budget, problem.order),
+                            problem.order,
+                        ),
                     )
                 });
                 if let Some(motion) = periodic.flatten() {
@@ -929,6 +932,26 @@ const MOVING_SEARCH_SLACK: f64 = 0.2;
 /// budget, first cycles within 0.6% of these (two comparisons over the 120
 /// runs above) for holds 0.13 s longer; with a quarter, 0.9% later ones.
 const HELD_BUDGET_SHARE: f64 = 0.5;
+
+/// How many times the search budget the cycle's own search gets where the
+/// first search leaves the late stages their time to spare (see
+/// [`periodic_budget`]).
+const PERIODIC_BUDGET_FACTOR: f64 = 4.0;
+
+/// The budget of the cycle's own search, from the search budget `budget`
+/// of a chain of `order`. A controller makes that search while the chain
+/// runs the first pass, which lasts seconds, so it holds nothing. Where the
+/// first search leaves the late stages their time to spare (order 3, see
+/// [`crate::sim::first_search_leaves_late_spare`]), the cycle's own search
+/// starts from longer stages and gets [`PERIODIC_BUDGET_FACTOR`] times the
+/// budget: on the 65 fresh order-3 runs of mc-small and dense, the later
+/// cycles came out 7% shorter than without (eight times gained no more).
+fn periodic_budget(budget: SearchBudget, order: usize) -> SearchBudget {
+    match crate::sim::first_search_leaves_late_spare(order) {
+        true => budget.scaled(PERIODIC_BUDGET_FACTOR),
+        false => budget,
+    }
+}
 
 /// The share of the search budget a first-order chain's search gets: its
 /// first motion, at full speed along the shortest polyline through the
