@@ -562,7 +562,7 @@ const FIRST_SEARCH_LATE_BISECTION_MAX_ORDER: usize = 2;
 /// mc-small and dense (`benches/held_out.py`'s instances), every goal was
 /// seen sooner by geometric means of 0.978 to 0.990 in seven runs, and the
 /// chain was held 0.02 s less. Order 2 gained 0.4%, and keeps the steps.
-/// The cycles after the first came out 13% longer, 4 to 7% with the
+/// The cycles after the first came out 8 to 16% longer, 4 to 7% with the
 /// cycle's own search given more time (`synth` does).
 pub fn first_search_leaves_late_spare(order: usize) -> bool {
     (FIRST_SEARCH_LATE_BISECTION_MAX_ORDER + 1..=LATE_BISECTION_MAX_ORDER).contains(&order)

@@ -947,9 +947,10 @@ const PERIODIC_BUDGET_FACTOR: f64 = 4.0;
 /// budget: on the 65 fresh order-3 runs of mc-small and dense, the later
 /// cycles came out 7% shorter than without (eight times gained no more).
 fn periodic_budget(budget: SearchBudget, order: usize) -> SearchBudget {
-    match crate::sim::first_search_leaves_late_spare(order) {
-        true => budget.scaled(PERIODIC_BUDGET_FACTOR),
-        false => budget,
+    if crate::sim::first_search_leaves_late_spare(order) {
+        budget.scaled(PERIODIC_BUDGET_FACTOR)
+    } else {
+        budget
     }
 }
 
