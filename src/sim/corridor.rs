@@ -555,17 +555,30 @@ const FIRST_SEARCH_LATE_BISECTION_MAX_ORDER: usize = 2;
 
 /// Whether the first search of a chain of `order` (the one made while it
 /// is held) leaves the stages after the first cycle's last visit their
-/// time to spare, while the searches seeded from it (made while it moves,
-/// and the cycle's own) still take [`LATE_BISECTION_STEPS`]. Left so, the
-/// late stages of an order-3 chain leave the searches made while it moves
-/// room to shorten the first cycle: over the 65 fresh order-3 runs of
-/// mc-small and dense (`benches/held_out.py`'s instances), every goal was
-/// seen sooner by geometric means of 0.978 to 0.990 in seven runs, and the
-/// chain was held 0.02 s less. Order 2 gained 0.4%, and keeps the steps.
-/// The cycles after the first came out 8 to 16% longer, 4 to 7% with the
-/// cycle's own search given more time (`synth` does).
+/// time to spare, where the cycle visits a region before that (see
+/// [`late_stages_left_spare`]); the searches seeded from it (made while it
+/// moves, and the cycle's own) still take [`LATE_BISECTION_STEPS`]. Left
+/// so, the late stages of an order-3 chain leave the searches made while
+/// it moves room to shorten the first cycle: over the 52 fresh order-3
+/// runs of mc-small and dense with two goals or more
+/// (`benches/held_out.py`'s instances), every goal was seen sooner by a
+/// geometric mean of 0.990 (three runs: 0.988 to 0.993), the later cycles
+/// as long (0.989 to 1.019) with the cycle's own search given more time
+/// (`synth` does). Order 2 gained 0.4%, and keeps the steps.
 pub fn first_search_leaves_late_spare(order: usize) -> bool {
     (FIRST_SEARCH_LATE_BISECTION_MAX_ORDER + 1..=LATE_BISECTION_MAX_ORDER).contains(&order)
+}
+
+/// Whether the first search through `corridor` of a chain of `order`
+/// leaves the late stages their time to spare (see
+/// [`first_search_leaves_late_spare`]). Not where the first cycle's last
+/// visit begins the cycle (one recurring goal): the late stages are then
+/// the whole cycle, whose first state every later pass returns to, and a
+/// chain that arrives there sooner and faster runs longer cycles (the 13
+/// fresh order-3 runs with one goal: first visits 2.5% sooner, later cycles
+/// 25 to 38% longer).
+fn late_stages_left_spare(corridor: &Stages, order: usize) -> bool {
+    first_search_leaves_late_spare(order) && corridor.all_visited > corridor.cycle_start
 }
 
 /// Highest order whose programs the structured interior-point method solves
@@ -717,7 +730,7 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
     };
     let feasible = |c: &[usize], level: usize| solve(c, level).map(|s| s.usage);
     let late_bisection = match chain.order {
-        order if !seeded && first_search_leaves_late_spare(order) => 0,
+        _ if !seeded && late_stages_left_spare(corridor, chain.order) => 0,
         ..=LATE_BISECTION_MAX_ORDER => LATE_BISECTION_STEPS,
         _ => 0,
     };
