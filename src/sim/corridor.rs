@@ -561,10 +561,11 @@ const FIRST_SEARCH_LATE_BISECTION_MAX_ORDER: usize = 2;
 /// so, the late stages of an order-3 chain leave the searches made while
 /// it moves room to shorten the first cycle: over the 52 fresh order-3
 /// runs of mc-small and dense with two goals or more
-/// (`benches/held_out.py`'s instances), every goal was seen sooner by a
-/// geometric mean of 0.990 (three runs: 0.988 to 0.993), the later cycles
-/// as long (0.989 to 1.019) with the cycle's own search given more time
-/// (`synth` does). Order 2 gained 0.4%, and keeps the steps.
+/// (`benches/held_out.py`'s instances), every goal was seen sooner by
+/// geometric means of 0.988 to 0.993 in four runs (against 1.000 for all
+/// 65 order-3 runs in `held_out.py`'s two: within its noise), the later
+/// cycles as long (0.986 to 1.019) with the cycle's own search given more
+/// time (`synth` does). Order 2 gained 0.4%, and keeps the steps.
 pub fn first_search_leaves_late_spare(order: usize) -> bool {
     (FIRST_SEARCH_LATE_BISECTION_MAX_ORDER + 1..=LATE_BISECTION_MAX_ORDER).contains(&order)
 }
@@ -575,8 +576,8 @@ pub fn first_search_leaves_late_spare(order: usize) -> bool {
 /// visit begins the cycle (one recurring goal): the late stages are then
 /// the whole cycle, whose first state every later pass returns to, and a
 /// chain that arrives there sooner and faster runs longer cycles (the 13
-/// fresh order-3 runs with one goal: first visits 2.5% sooner, later cycles
-/// 25 to 38% longer).
+/// fresh order-3 runs with one goal: first visits 1.5 to 2.6% sooner, later
+/// cycles 20 to 38% longer; dense 1067: 1.48 s against 9.87 s).
 fn late_stages_left_spare(corridor: &Stages, order: usize) -> bool {
     first_search_leaves_late_spare(order) && corridor.all_visited > corridor.cycle_start
 }

@@ -943,9 +943,11 @@ const PERIODIC_BUDGET_FACTOR: f64 = 4.0;
 /// runs the first pass, which lasts seconds, so it holds nothing. Where the
 /// first search leaves the late stages their time to spare (order 3, see
 /// [`crate::sim::first_search_leaves_late_spare`]), the cycle's own search
-/// starts from longer stages and gets [`PERIODIC_BUDGET_FACTOR`] times the
-/// budget: on the 65 fresh order-3 runs of mc-small and dense, the later
-/// cycles came out 7% shorter than without (eight times gained no more).
+/// may start from longer stages, and gets [`PERIODIC_BUDGET_FACTOR`] times
+/// the budget: on the 65 fresh order-3 runs of mc-small and dense, the
+/// later cycles came out 4.4% shorter than with the budget alone, and 6.8%
+/// where the first search left every run's late stages spare (eight times
+/// gained no more).
 fn periodic_budget(budget: SearchBudget, order: usize) -> SearchBudget {
     if crate::sim::first_search_leaves_late_spare(order) {
         budget.scaled(PERIODIC_BUDGET_FACTOR)
