@@ -862,7 +862,7 @@ fn lasso(
         for &ordered_by in measures {
             let starts = std::iter::once((tour.clone(), recur.clone())).chain(touching.clone());
             for (order, placed) in starts {
-                let (_, order, placed) = routed_open_path(
+                let (length, order, placed) = routed_open_path(
                     complex,
                     &mut legs,
                     ordered_by,
@@ -871,7 +871,12 @@ fn lasso(
                     order,
                     placed,
                 );
-                let length = routed_path(complex, &mut legs, measure, origin, &placed, &order);
+                // Compared as run: measured again only if ordered otherwise.
+                let length = if ordered_by == measure {
+                    length
+                } else {
+                    routed_path(complex, &mut legs, measure, origin, &placed, &order)
+                };
                 if best.as_ref().is_none_or(|b| length < b.0 - 1e-9) {
                     best = Some((length, order, placed));
                 }
