@@ -322,12 +322,15 @@ fn grown_stages(
     let mut cycle_start = 0;
     for (i, c) in cells.iter().enumerate() {
         let mut limit = free.workspace.clone();
-        let centre = c.cell.center();
         // The regions a visit arrives in, each kept `margin` inside where it
         // is wide enough, so that tracking and the cycle's closure do not
-        // leave it.
+        // leave it: those that hold its whole cell, as the witness's visit
+        // stands for them. (A region that holds only the cell's centre is
+        // not arrived in when the box cannot be kept inside it, and counting
+        // it let the first cycle end early: fresh mc-small 1007 saw its last
+        // goal 2.5 s late.)
         let regions: Vec<usize> = (0..free.regions.len())
-            .filter(|&r| c.visit && free.regions[r].contains(&centre))
+            .filter(|&r| c.visit && c.cell.lies_in_closure_of_box(&free.regions[r]))
             .collect();
         for r in regions.iter().map(|&r| &free.regions[r]) {
             let mut inside = r.clone();
@@ -1938,6 +1941,46 @@ mod tests {
         let seconds = arrival as f64 * chain.dt;
         assert!(seconds < 3.8, "first visit at {seconds} s");
         assert!(cycle.states.iter().any(|x| goal.contains(&x[..2])));
+    }
+
+    #[test]
+    fn a_region_that_holds_only_the_centre_of_a_visit_is_not_counted_visited() {
+        // The goal [4, 5] x [-1, 1] is visited; the strip [4.4, 4.6] x [-5, 5]
+        // holds its centre, but an arrival anywhere in the goal may miss it,
+        // so the first cycle is not known to end there.
+        let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
+        let strip = boxed(&[4.4, -5.0], &[4.6, 5.0]);
+        let mut free = free_space(&[]);
+        free.regions = vec![goal.clone(), strip];
+        let corridor = Corridor {
+            cells: vec![
+                point_cell(&[0.0, 0.0], true),
+                cell(&[-10.0, -1.0], &[4.0, 1.0], false),
+                cell(&[4.0, -1.0], &[5.0, 1.0], true),
+                cell(&[4.0, -1.0], &[5.0, 1.0], true),
+            ],
+            cycle_start: 2,
+        };
+        let grown = stages(
+            &corridor,
+            1e-3,
+            0.0,
+            &|_, _| true,
+            Some(&free),
+            Dropping::WhereNeighboursMeet,
+        );
+        assert_eq!(grown.all_visited, grown.list.len(), "{grown:?}");
+        // With the goal alone, its visit ends the first cycle.
+        free.regions.truncate(1);
+        let alone = stages(
+            &corridor,
+            1e-3,
+            0.0,
+            &|_, _| true,
+            Some(&free),
+            Dropping::WhereNeighboursMeet,
+        );
+        assert_eq!(alone.all_visited, alone.cycle_start, "{alone:?}");
     }
 
     /// After the bisection, the stage whose inputs use the least of U is
