@@ -90,11 +90,6 @@ impl Cell {
         (0..self.dims()).all(|j| outer.lo[j] <= self.lo[j] && self.hi[j] <= outer.hi[j])
     }
 
-    /// Whether the cell lies in the closed box `outer`.
-    pub fn lies_in_closure_of_box(&self, outer: &BoxRegion) -> bool {
-        (0..self.dims()).all(|j| outer.lo[j] <= self.lo[j] && self.hi[j] <= outer.hi[j])
-    }
-
     /// The closure, as a closed box.
     pub fn closure(&self) -> BoxRegion {
         BoxRegion::new(self.lo.clone(), self.hi.clone())

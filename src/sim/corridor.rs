@@ -322,15 +322,12 @@ fn grown_stages(
     let mut cycle_start = 0;
     for (i, c) in cells.iter().enumerate() {
         let mut limit = free.workspace.clone();
+        let centre = c.cell.center();
         // The regions a visit arrives in, each kept `margin` inside where it
         // is wide enough, so that tracking and the cycle's closure do not
-        // leave it: those that hold its whole cell, as the witness's visit
-        // stands for them. (A region that holds only the cell's centre is
-        // not arrived in when the box cannot be kept inside it, and counting
-        // it let the first cycle end early: fresh mc-small 1007 saw its last
-        // goal 2.5 s late.)
-        let regions: Vec<usize> = (0..free.regions.len())
-            .filter(|&r| c.visit && c.cell.lies_in_closure_of_box(&free.regions[r]))
+        // leave it.
+        let mut regions: Vec<usize> = (0..free.regions.len())
+            .filter(|&r| c.visit && free.regions[r].contains(&centre))
             .collect();
         for r in regions.iter().map(|&r| &free.regions[r]) {
             let mut inside = r.clone();
@@ -374,6 +371,11 @@ fn grown_stages(
                 .cloned()
                 .unwrap_or((seed, margin / 2.0))
         };
+        // Where no box could be kept inside them, the cell is arrived in
+        // only the regions that hold it: counting the others ended the
+        // first cycle early (fresh mc-small 1007 saw its last goal 2.5 s
+        // late).
+        regions.retain(|&r| free.regions[r].contains(&b.lo) && free.regions[r].contains(&b.hi));
         // A visit needs only the sample that arrives in its regions: the
         // rest of the stage may run on through free space (to brake or turn
         // at speed). A face to visit keeps its stage on the face.
@@ -1944,10 +1946,11 @@ mod tests {
     }
 
     #[test]
-    fn a_region_that_holds_only_the_centre_of_a_visit_is_not_counted_visited() {
+    fn a_region_the_arrival_cannot_be_kept_in_is_not_counted_visited() {
         // The goal [4, 5] x [-1, 1] is visited; the strip [4.4, 4.6] x [-5, 5]
-        // holds its centre, but an arrival anywhere in the goal may miss it,
-        // so the first cycle is not known to end there.
+        // holds its centre, but the goal's box cannot be kept inside the
+        // strip, so an arrival may miss it and the first cycle is not known
+        // to end there.
         let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
         let strip = boxed(&[4.4, -5.0], &[4.6, 5.0]);
         let mut free = free_space(&[]);
