@@ -1895,13 +1895,10 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_visit_is_made_at_speed_and_the_run_brakes_beyond_the_goal() {
-        // From rest at the origin to the goal [4, 5] x [-1, 1] of an empty
-        // workspace, again and again (the cycle is the goal's cell).
-        let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
-        let mut free = free_space(&[]);
-        free.regions.push(goal.clone());
+    /// The stages, grown in `free`, of a corridor from rest at the origin to
+    /// the goal [4, 5] x [-1, 1] of an empty workspace, again and again (the
+    /// cycle is the goal's cell).
+    fn stages_to_the_goal(free: &FreeSpace) -> Stages {
         let corridor = Corridor {
             cells: vec![
                 point_cell(&[0.0, 0.0], true),
@@ -1911,14 +1908,22 @@ mod tests {
             ],
             cycle_start: 2,
         };
-        let grown = stages(
+        stages(
             &corridor,
             1e-3,
             0.0,
             &|_, _| true,
-            Some(&free),
+            Some(free),
             Dropping::WhereNeighboursMeet,
-        );
+        )
+    }
+
+    #[test]
+    fn a_visit_is_made_at_speed_and_the_run_brakes_beyond_the_goal() {
+        let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
+        let mut free = free_space(&[]);
+        free.regions.push(goal.clone());
+        let grown = stages_to_the_goal(&free);
         let visit = grown.cycle_start;
         assert_eq!(grown.all_visited, visit, "{grown:?}");
         let goal_has = |b: &BoxRegion| goal.contains(&b.lo) && goal.contains(&b.hi);
@@ -1947,42 +1952,18 @@ mod tests {
 
     #[test]
     fn a_region_the_arrival_cannot_be_kept_in_is_not_counted_visited() {
-        // The goal [4, 5] x [-1, 1] is visited; the strip [4.4, 4.6] x [-5, 5]
-        // holds its centre, but the goal's box cannot be kept inside the
-        // strip, so an arrival may miss it and the first cycle is not known
-        // to end there.
+        // The strip [4.4, 4.6] x [-5, 5] holds the goal's centre, but the
+        // goal's box cannot be kept inside the strip, so an arrival may miss
+        // it and the first cycle is not known to end there.
         let goal = boxed(&[4.0, -1.0], &[5.0, 1.0]);
         let strip = boxed(&[4.4, -5.0], &[4.6, 5.0]);
         let mut free = free_space(&[]);
-        free.regions = vec![goal.clone(), strip];
-        let corridor = Corridor {
-            cells: vec![
-                point_cell(&[0.0, 0.0], true),
-                cell(&[-10.0, -1.0], &[4.0, 1.0], false),
-                cell(&[4.0, -1.0], &[5.0, 1.0], true),
-                cell(&[4.0, -1.0], &[5.0, 1.0], true),
-            ],
-            cycle_start: 2,
-        };
-        let grown = stages(
-            &corridor,
-            1e-3,
-            0.0,
-            &|_, _| true,
-            Some(&free),
-            Dropping::WhereNeighboursMeet,
-        );
+        free.regions = vec![goal, strip];
+        let grown = stages_to_the_goal(&free);
         assert_eq!(grown.all_visited, grown.list.len(), "{grown:?}");
         // With the goal alone, its visit ends the first cycle.
         free.regions.truncate(1);
-        let alone = stages(
-            &corridor,
-            1e-3,
-            0.0,
-            &|_, _| true,
-            Some(&free),
-            Dropping::WhereNeighboursMeet,
-        );
+        let alone = stages_to_the_goal(&free);
         assert_eq!(alone.all_visited, alone.cycle_start, "{alone:?}");
     }
 
