@@ -31,6 +31,11 @@ impl BoxRegion {
             .all(|(v, (lo, hi))| lo <= v && v <= hi)
     }
 
+    /// Whether the closed box contains the closed box `inner`.
+    pub fn holds(&self, inner: &BoxRegion) -> bool {
+        (0..self.dims()).all(|j| self.lo[j] <= inner.lo[j] && inner.hi[j] <= self.hi[j])
+    }
+
     /// The intersection with another closed box, if not empty.
     pub fn intersection(&self, other: &BoxRegion) -> Option<BoxRegion> {
         let lo: Vec<f64> = self

@@ -167,10 +167,7 @@ pub fn uncovered_point(region: &BoxRegion, blockers: &[&BoxRegion]) -> Option<Ve
         .copied()
         .filter(|b| closed_meets(b))
         .collect();
-    let contains = |b: &BoxRegion| {
-        (0..region.dims()).all(|j| b.lo[j] <= region.lo[j] && region.hi[j] <= b.hi[j])
-    };
-    if meeting.iter().any(|b| contains(b)) {
+    if meeting.iter().any(|b| b.holds(region)) {
         return None;
     }
     let inside = |j: usize, c: f64| region.lo[j] < c && c < region.hi[j];

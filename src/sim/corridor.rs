@@ -221,7 +221,7 @@ impl FreeSpace {
                 o.hi.iter().map(|v| v + margin).collect(),
             )
         };
-        (0..b.dims()).all(|j| limit.lo[j] <= b.lo[j] && b.hi[j] <= limit.hi[j])
+        limit.holds(b)
             && self
                 .obstacles
                 .iter()
@@ -375,7 +375,7 @@ fn grown_stages(
         // only the regions that hold it: counting the others ended the
         // first cycle early (fresh mc-small 1007 saw its last goal 2.5 s
         // late).
-        regions.retain(|&r| free.regions[r].contains(&b.lo) && free.regions[r].contains(&b.hi));
+        regions.retain(|&r| free.regions[r].holds(&b));
         // A visit needs only the sample that arrives in its regions: the
         // rest of the stage may run on through free space (to brake or turn
         // at speed). A face to visit keeps its stage on the face.
@@ -1926,10 +1926,9 @@ mod tests {
         let grown = stages_to_the_goal(&free);
         let visit = grown.cycle_start;
         assert_eq!(grown.all_visited, visit, "{grown:?}");
-        let goal_has = |b: &BoxRegion| goal.contains(&b.lo) && goal.contains(&b.hi);
         // Arrival in the goal, the rest of the stage free to run on.
-        assert!(goal_has(&grown.list[visit - 1].exit), "{grown:?}");
-        assert!(goal_has(&grown.list[visit].entry), "{grown:?}");
+        assert!(goal.holds(&grown.list[visit - 1].exit), "{grown:?}");
+        assert!(goal.holds(&grown.list[visit].entry), "{grown:?}");
         assert!(
             grown.list[visit].inner.hi[0] > goal.hi[0] + 1.0,
             "{grown:?}"
