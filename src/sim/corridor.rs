@@ -188,6 +188,12 @@ pub enum Dropping {
     /// meeting of the neighbours can lie off the way (mc-small 072: 27.3 s
     /// with stages dropped, 22.5 s with every one kept).
     KeepEvery,
+    /// Dropped where their neighbours meet, and the corners left between
+    /// stages bridged by free boxes (see [`bridges`]): a chain may cut a
+    /// corner that a thin stage would make it turn square (dense 1179,
+    /// order 2: down a wall's gap after a strip along the top, 11.4 s
+    /// against 9.6 s bridged).
+    BridgingCorners,
 }
 
 impl Dropping {
@@ -266,9 +272,21 @@ impl FreeSpace {
     /// The box `seed` grown face by face as far as it stays within `limit`
     /// and `margin` away from every obstacle (the seed must be so already).
     fn grow(&self, seed: BoxRegion, limit: &BoxRegion, margin: f64) -> BoxRegion {
+        let axes: Vec<usize> = (0..seed.dims()).collect();
+        self.grow_along(seed, limit, margin, &axes)
+    }
+
+    /// [`FreeSpace::grow`], the axes grown in the order `axes`.
+    fn grow_along(
+        &self,
+        seed: BoxRegion,
+        limit: &BoxRegion,
+        margin: f64,
+        axes: &[usize],
+    ) -> BoxRegion {
         let mut b = seed;
         let d = b.dims();
-        for j in 0..d {
+        for &j in axes {
             // Obstacles that the box would meet if grown along axis j alone.
             let across: Vec<&BoxRegion> = self
                 .obstacles
@@ -424,6 +442,38 @@ fn grown_stages(
     if !kept[1].inner.contains(start) {
         return None;
     }
+    if dropping == Dropping::BridgingCorners {
+        let mut bridged: Vec<GrownBox> = Vec::with_capacity(kept.len());
+        let mut bridged_cycle_start = 0;
+        for (i, stage) in kept.into_iter().enumerate() {
+            // The start's stage is its point, and the next holds it.
+            if i >= 2 {
+                let before = bridged.last().expect("i >= 2");
+                let bridging = bridges(
+                    &before.inner,
+                    &stage.inner,
+                    &stage.arrival,
+                    free,
+                    keep,
+                    margin,
+                );
+                for inner in bridging {
+                    bridged.push(GrownBox {
+                        arrival: inner.clone(),
+                        inner,
+                        pinned: false,
+                        regions: vec![],
+                    });
+                }
+            }
+            if i == kept_cycle_start {
+                bridged_cycle_start = bridged.len();
+            }
+            bridged.push(stage);
+        }
+        kept = bridged;
+        kept_cycle_start = bridged_cycle_start;
+    }
     let mut stages = Vec::with_capacity(kept.len());
     for (i, b) in kept.iter().enumerate() {
         // The cycle's first sample is also its last: where the cycle's
@@ -456,6 +506,78 @@ fn grown_stages(
         cycle_start: kept_cycle_start,
         all_visited,
     })
+}
+
+/// Most bridges between two stages.
+const MAX_BRIDGES: usize = 4;
+
+/// Free boxes that bridge the corner from the box `before` into a stage
+/// whose samples lie in `next` and whose first lies in `arrival`: each
+/// holds the meeting of `before` and `arrival`, so the stages stay a
+/// corridor in any order of them, and none is held by `before`, `next` or
+/// another, so each lets a chain cut the corner further. Each is grown from
+/// `before` cut short, on one axis, of an obstacle's face, the other axes
+/// first; the ones cut furthest from the meeting (nearest `before`'s shape)
+/// come first. They keep `keep` from every obstacle, else `margin / 2`.
+fn bridges(
+    before: &BoxRegion,
+    next: &BoxRegion,
+    arrival: &BoxRegion,
+    free: &FreeSpace,
+    keep: f64,
+    margin: f64,
+) -> Vec<BoxRegion> {
+    let Some(meeting) = before.intersection(arrival) else {
+        return vec![];
+    };
+    let d = meeting.dims();
+    let mut found: Vec<(f64, BoxRegion)> = Vec::new();
+    let keeps = std::iter::once(keep).chain((keep > margin / 2.0).then_some(margin / 2.0));
+    for k in keeps {
+        for p in 0..d {
+            let axes: Vec<usize> = (0..d).filter(|&j| j != p).chain([p]).collect();
+            for o in &free.obstacles {
+                // The obstacle's face grown by `k`, below or above the meeting.
+                for (face, below) in [(o.hi[p] + k, true), (o.lo[p] - k, false)] {
+                    let mut seed = before.clone();
+                    let reach = if below {
+                        seed.lo[p] = -shy(-face);
+                        meeting.lo[p] - face
+                    } else {
+                        seed.hi[p] = shy(face);
+                        face - meeting.hi[p]
+                    };
+                    if reach <= 0.0
+                        || !before.holds(&seed)
+                        || !free.admits(&seed, &free.workspace, k)
+                    {
+                        continue;
+                    }
+                    let grown = free.grow_along(seed, &free.workspace, k, &axes);
+                    if before.holds(&grown)
+                        || next.holds(&grown)
+                        || found.iter().any(|(_, b)| b.holds(&grown))
+                    {
+                        continue;
+                    }
+                    found.retain(|(_, b)| !grown.holds(b));
+                    found.push((reach, grown));
+                }
+            }
+        }
+        if !found.is_empty() {
+            break;
+        }
+    }
+    found.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let n = found.len();
+    if n > MAX_BRIDGES {
+        // Spread over the corner, its two ends kept.
+        found = (0..MAX_BRIDGES)
+            .map(|i| found[i * (n - 1) / (MAX_BRIDGES - 1)].clone())
+            .collect();
+    }
+    found.into_iter().map(|(_, b)| b).collect()
 }
 
 /// A stage's box grown into free space, while the formula is built.
@@ -1964,6 +2086,88 @@ mod tests {
         free.regions.truncate(1);
         let alone = stages_to_the_goal(&free);
         assert_eq!(alone.all_visited, alone.cycle_start, "{alone:?}");
+    }
+
+    /// A top strip [-10, 10] x [9, 10] turning down a right column
+    /// [9, 10] x [-10, 10] to the goal [9, 10] x [-10, -9], again and
+    /// again; the obstacles [-10, 9] x [-10, 5] and [-10, 6] x [5, 9] leave
+    /// the pocket [6, 9] x [5, 9] by the corner. The stages as `dropping`
+    /// says, and the free space.
+    fn corner_world(dropping: Dropping) -> (Stages, FreeSpace) {
+        let mut free = free_space(&[(vec![-10, -10], vec![19, 15]), (vec![-10, 5], vec![16, 4])]);
+        free.regions.push(boxed(&[9.0, -10.0], &[10.0, -9.0]));
+        let corridor = Corridor {
+            cells: vec![
+                point_cell(&[-8.0, 9.5], true),
+                cell(&[-10.0, 9.0], &[10.0, 10.0], false),
+                cell(&[9.0, -9.0], &[10.0, 9.0], false),
+                cell(&[9.0, -10.0], &[10.0, -9.0], true),
+                cell(&[9.0, -10.0], &[10.0, -9.0], true),
+            ],
+            cycle_start: 3,
+        };
+        let grown = stages(&corridor, 1e-3, 0.0, &|_, _| true, Some(&free), dropping);
+        (grown, free)
+    }
+
+    #[test]
+    fn bridges_hold_the_corner_and_reach_past_both_stages() {
+        let (plain, free) = corner_world(Dropping::WhereNeighboursMeet);
+        let (bridged, _) = corner_world(Dropping::BridgingCorners);
+        let [_, strip, column, ..] = &plain.list[..] else {
+            panic!("{plain:?}");
+        };
+        let found = bridges(
+            &strip.inner,
+            &column.inner,
+            &column.inner,
+            &free,
+            5e-4,
+            1e-3,
+        );
+        let meeting = strip.inner.intersection(&column.inner).expect("they meet");
+        assert!(!found.is_empty());
+        for b in &found {
+            assert!(b.holds(&meeting), "{b:?}");
+            assert!(free.admits(b, &free.workspace, 1e-3 / 2.0), "{b:?}");
+            assert!(!strip.inner.holds(b) && !column.inner.holds(b), "{b:?}");
+        }
+        // The pocket is the bridge.
+        let pocket = boxed(&[6.01, 5.01], &[9.99, 9.99]);
+        assert!(found.iter().any(|b| b.holds(&pocket)), "{found:?}");
+        // It is a stage between the strip and the column; nothing else changes.
+        let mut expected = plain.list.clone();
+        let inner = found[0].clone();
+        expected[1].exit = strip.inner.intersection(&inner).expect("they meet");
+        expected.insert(
+            2,
+            Stage {
+                entry: inner.clone(),
+                exit: inner.intersection(&column.inner).expect("they meet"),
+                inner,
+            },
+        );
+        assert_eq!(bridged.list, expected);
+        assert_eq!(
+            (bridged.cycle_start, bridged.all_visited),
+            (plain.cycle_start + 1, plain.all_visited + 1)
+        );
+        // Through the pocket the chain turns the corner sooner.
+        let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [-8.0, 9.5, 0.0, 0.0]);
+        let chain = double_integrator(&init, &input, 0.05);
+        let goal = &free.regions[0];
+        let arrival = |grown: &Stages| {
+            let Found { prefix, cycle, .. } = corridor_reference(grown, &chain).expect("a motion");
+            let k = prefix
+                .states
+                .iter()
+                .chain(&cycle.states)
+                .position(|x| goal.contains(&x[..2]))
+                .expect("the goal is visited");
+            k as f64 * chain.dt
+        };
+        let (square, cut) = (arrival(&plain), arrival(&bridged));
+        assert!(cut < square - 0.5, "bridged {cut} s, square {square} s");
     }
 
     /// After the bisection, the stage whose inputs use the least of U is

@@ -714,6 +714,13 @@ pub fn drops_stages(polyline: &Polyline, how: &CorridorMoving) -> bool {
     corridor_stages(polyline, how).list.len() < corridor_stages(polyline, &keeping).list.len()
 }
 
+/// Whether searches as `a` and `b` ask meet different stages of
+/// `polyline`'s corridor.
+pub fn stages_differ(polyline: &Polyline, a: &CorridorMoving, b: &CorridorMoving) -> bool {
+    polyline.corridor.cells.len() >= 2
+        && corridor_stages(polyline, a) != corridor_stages(polyline, b)
+}
+
 /// The reference of a polyline, moving as asked.
 ///
 /// # Returns

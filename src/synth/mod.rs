@@ -613,12 +613,23 @@ fn synthesize_judged(
         let keeping_differs = options.motion == MotionKind::Corridor
             && problem.order <= KEEPING_RIVAL_MAX_ORDER
             && crate::sim::drops_stages(&polyline, &through_corridor);
+        let bridging = CorridorMoving {
+            dropping: Dropping::BridgingCorners,
+            ..through_corridor
+        };
+        let bridging_differs = options.motion == MotionKind::Corridor
+            && problem.order == BRIDGING_RIVAL_ORDER
+            && crate::sim::stages_differ(&polyline, &through_corridor, &bridging);
         let rivals: Vec<Rival> = keeping_differs
             .then_some(Rival {
                 lasso: None,
                 dropping: Dropping::KeepEvery,
             })
             .into_iter()
+            .chain(bridging_differs.then_some(Rival {
+                lasso: None,
+                dropping: Dropping::BridgingCorners,
+            }))
             .chain((0..alternatives.len()).map(|i| Rival {
                 lasso: Some(i),
                 dropping: through_corridor.dropping,
@@ -823,6 +834,14 @@ fn synthesize_judged(
 /// mc-small, dense and scale-order it won seven in both of two runs, every
 /// goal seen 4 to 14% sooner.
 const KEEPING_RIVAL_MAX_ORDER: usize = 3;
+
+/// The order whose witness's corridor with its corners bridged races the
+/// one without. On the 55 fresh order-2 instances of mc-small and dense
+/// (`benches/held_out.py`'s, one run each way), every goal was seen sooner
+/// by a geometric mean of 0.995 (dense 1179 0.85, 1135 0.81, 1110 0.93);
+/// at order 3, 1.000 (dense 1177 1.32: the motion chosen held, the one
+/// searched again while the chain moves came out later).
+const BRIDGING_RIVAL_ORDER: usize = 2;
 
 /// A motion through the corridor raced against the witness's own.
 struct Rival {
