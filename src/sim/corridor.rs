@@ -1926,6 +1926,45 @@ mod tests {
             }
         }
 
+        /// Between two free boxes grown from points (the second from a point
+        /// of the first, its axes in the other order), every bridge keeps the
+        /// distance from every obstacle, holds the two boxes' meeting, and is
+        /// held by neither box nor another bridge.
+        #[test]
+        fn bridges_are_free_hold_the_meeting_and_each_adds_room(
+            obstacles in proptest::collection::vec(
+                (proptest::collection::vec(-9i32..=8, 2), proptest::collection::vec(1i32..=6, 2)),
+                0..8,
+            ),
+            seed in proptest::collection::vec(-9i32..=9, 2),
+            along in 0.0f64..1.0,
+            across in 0.0f64..1.0,
+        ) {
+            let free = free_space(&obstacles);
+            let (keep, margin) = (0.25, 0.1);
+            let point: Vec<f64> = seed.iter().map(|&v| v as f64 + 0.5).collect();
+            let at = |p: &[f64]| BoxRegion::new(p.to_vec(), p.to_vec());
+            prop_assume!(free.admits(&at(&point), &free.workspace, keep));
+            let before = free.grow(at(&point), &free.workspace, keep);
+            let inside: Vec<f64> = [along, across]
+                .iter()
+                .enumerate()
+                .map(|(j, t)| before.lo[j] + t * (before.hi[j] - before.lo[j]))
+                .collect();
+            let next = free.grow_along(at(&inside), &free.workspace, keep, &[1, 0]);
+            let meeting = before.intersection(&next).expect("both hold the point");
+            let found = bridges(&before, &next, &next, &free, keep, margin);
+            prop_assert!(found.len() <= MAX_BRIDGES);
+            for (i, b) in found.iter().enumerate() {
+                prop_assert!(free.admits(b, &free.workspace, margin / 2.0), "{b:?}");
+                prop_assert!(b.holds(&meeting), "{b:?} misses {meeting:?}");
+                prop_assert!(!before.holds(b) && !next.holds(b), "{b:?}");
+                for (k, c) in found.iter().enumerate() {
+                    prop_assert!(k == i || !c.holds(b), "{c:?} holds {b:?}");
+                }
+            }
+        }
+
         /// Carving keeps a part of the box that is clear of every obstacle
         /// grown by the distance, or says there is none.
         #[test]
