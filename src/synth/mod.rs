@@ -837,10 +837,11 @@ const KEEPING_RIVAL_MAX_ORDER: usize = 3;
 
 /// The order whose witness's corridor with its corners bridged races the
 /// one without. On the 55 fresh order-2 instances of mc-small and dense
-/// (`benches/held_out.py`'s, one run each way), every goal was seen sooner
-/// by a geometric mean of 0.995 (dense 1179 0.85, 1135 0.81, 1110 0.93);
-/// at order 3, 1.000 (dense 1177 1.32: the motion chosen held, the one
-/// searched again while the chain moves came out later).
+/// (`benches/held_out.py`'s, two runs swapped), every goal was seen sooner
+/// by a geometric mean of 0.995 (dense 1179 0.84, 1110 0.92); on the 64
+/// order-3 ones, 1.002 (two runs each): dense 1135 0.81, but mc-small 1054
+/// and 1089 1.06, where the bridged motion won while the chain was held
+/// and the searches made while it moves then shortened it less.
 const BRIDGING_RIVAL_ORDER: usize = 2;
 
 /// A motion through the corridor raced against the witness's own.
