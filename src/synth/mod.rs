@@ -840,8 +840,7 @@ const KEEPING_RIVAL_MAX_ORDER: usize = 3;
 /// (`benches/held_out.py`'s, two runs swapped), every goal was seen sooner
 /// by a geometric mean of 0.995 (dense 1179 0.84, 1110 0.92); on the 64
 /// order-3 ones, 1.002 (two runs each): dense 1135 0.81, but mc-small 1054
-/// and 1089 1.06, where the bridged motion won while the chain was held
-/// and the searches made while it moves then shortened it less.
+/// and 1089 1.06.
 const BRIDGING_RIVAL_ORDER: usize = 2;
 
 /// A motion through the corridor raced against the witness's own.
