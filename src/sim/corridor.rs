@@ -850,7 +850,15 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
         // first at 1.5), so only `per_leg` is searched. The chain needs no
         // time to brake: its late stages first take a share more than their
         // time at full speed, so that the cycle is not held back.
+        // Rounded leg by leg, the legs' times add up to a step more each
+        // (fresh dense 1140: 23.49 s, 1.4% over the lattice's best tour);
+        // rounded along the polyline, the samples may cross the exits a
+        // little before or after its corners, which they often can.
         1 => vec![vec![
+            spared(
+                &full_speed_steps(stages, &corners, bound, chain.dt),
+                Some(FIRST_ORDER_LATE_SLACK),
+            ),
             spared(&per_leg, Some(FIRST_ORDER_LATE_SLACK)),
             per_leg_spared,
         ]],
@@ -936,18 +944,44 @@ fn shared_out(
             }
         }
     }
-    // Every sample of a face's stage lies on the face, so the way to a face
-    // is made in the stage before it: its time goes there.
     for weights in [&mut whole, &mut per_leg] {
-        for s in 2..stages.len() {
-            let inner = &stages[s].inner;
-            if (0..inner.dims()).any(|j| inner.lo[j] == inner.hi[j]) {
-                weights[s - 2] += weights[s - 1] - 1.0;
-                weights[s - 1] = 1.0;
-            }
-        }
+        made_before_faces(stages, weights);
     }
     (per_leg, whole)
+}
+
+/// Every sample of a face's stage lies on the face, so the way to a face
+/// is made in the stage before it: its time goes there.
+fn made_before_faces(stages: &[Stage], weights: &mut [f64]) {
+    for s in 2..stages.len() {
+        let inner = &stages[s].inner;
+        if (0..inner.dims()).any(|j| inner.lo[j] == inner.hi[j]) {
+            weights[s - 2] += weights[s - 1] - 1.0;
+            weights[s - 1] = 1.0;
+        }
+    }
+}
+
+/// Steps per leg of a first-order chain at full speed along the corners'
+/// polyline, each leg's end rounded up where the polyline has come so far
+/// (a step after the last end at least): rounded leg by leg, the legs'
+/// times would add up to a step more each.
+fn full_speed_steps(stages: &[Stage], corners: &[Vec<f64>], bound: f64, dt: f64) -> Vec<f64> {
+    let mut so_far = 0.0;
+    let mut reached = 0.0;
+    let mut steps: Vec<f64> = corners
+        .windows(2)
+        .map(|w| {
+            so_far += max_axis_distance(&w[0], &w[1]) / (bound * dt);
+            // A hair of rounding does not cost a step.
+            let end = (so_far - 1e-9).ceil().max(reached + 1.0);
+            let leg = end - reached;
+            reached = end;
+            leg
+        })
+        .collect();
+    made_before_faces(stages, &mut steps);
+    steps
 }
 
 /// The cycle searched again on its own, as every cycle after the first
@@ -2207,6 +2241,71 @@ mod tests {
         };
         let (square, cut) = (arrival(&plain), arrival(&bridged));
         assert!(cut < square - 0.5, "bridged {cut} s, square {square} s");
+    }
+
+    /// At full speed, each leg's end is rounded up where the polyline has
+    /// come so far, a step after the last end at least: the legs add up to
+    /// the whole polyline's steps rounded up once, and a leg of no length
+    /// still takes a step.
+    #[test]
+    fn full_speed_steps_round_the_polyline_once_not_every_leg() {
+        let open = boxed(&[-10.0, -10.0], &[10.0, 10.0]);
+        let stages = vec![stage(&open, Some(&open)); 5];
+        // Legs of 2.5, 2.5, 0, 2.5 steps at bound 0.5 and dt 0.1 (0.05 per step).
+        let corners: Vec<Vec<f64>> = [0.0, 0.125, 0.25, 0.25, 0.375]
+            .iter()
+            .map(|&x| vec![x, -0.5 * x])
+            .collect();
+        let steps = full_speed_steps(&stages, &corners, 0.5, 0.1);
+        assert_eq!(steps, vec![3.0, 2.0, 1.0, 2.0]);
+        // Leg by leg, the same legs take 3 + 3 + 1 + 3.
+        let chain = double_integrator(&[0.0; 2], &open, 0.1);
+        let first = Chain { order: 1, ..chain };
+        let leg_by_leg: f64 = corners
+            .windows(2)
+            .map(|w| match max_axis_distance(&w[0], &w[1]) {
+                0.0 => 1.0,
+                l => rest_to_rest_steps(l, 0.5, &first),
+            })
+            .sum();
+        assert_eq!(leg_by_leg, 10.0);
+    }
+
+    /// A first-order chain's first motion, with no time to improve it,
+    /// rounds its time once along the corridor, not once per leg: three
+    /// legs of 1 at speed 1 and dt 0.3 (3.33 steps each) reach the goal
+    /// after 10 steps (11 with each leg rounded alone).
+    #[test]
+    fn a_first_order_motion_rounds_its_time_once_along_the_corridor() {
+        let b = |lo: f64, hi: f64| boxed(&[lo, -1.0], &[hi, 1.0]);
+        let start = boxed(&[0.0, 0.0], &[0.0, 0.0]);
+        let boxes = [
+            start,
+            b(-1.0, 1.5),
+            b(1.0, 2.5),
+            b(2.0, 3.5),
+            b(3.0, 3.5),
+            b(3.0, 3.5),
+        ];
+        let list: Vec<Stage> = (0..boxes.len())
+            .map(|i| stage(&boxes[i], boxes.get(i + 1)))
+            .collect();
+        let input = boxed(&[-1.0, -1.0], &[1.0, 1.0]);
+        let chain = Chain {
+            order: 1,
+            deadline: std::time::Instant::now(),
+            budget_share: 0.0,
+            ..double_integrator(&[0.0, 0.0], &input, 0.3)
+        };
+        let Found { prefix, cycle, .. } =
+            corridor_reference(&unvisited(list, 4), &chain).expect("a motion");
+        let arrival = prefix
+            .states
+            .iter()
+            .chain(&cycle.states)
+            .position(|x| x[0] >= 3.0 - 1e-9)
+            .expect("the goal is reached");
+        assert_eq!(arrival, 10);
     }
 
     /// After the bisection, the stage whose inputs use the least of U is
