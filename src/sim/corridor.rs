@@ -850,10 +850,10 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
         // first at 1.5), so only `per_leg` is searched. The chain needs no
         // time to brake: its late stages first take a share more than their
         // time at full speed, so that the cycle is not held back.
-        // Rounded leg by leg, the legs' times add up to a step more each
-        // (fresh dense 1140: 23.49 s, 1.4% over the lattice's best tour);
-        // rounded along the polyline, the samples may cross the exits a
-        // little before or after its corners, which they often can.
+        // Rounded leg by leg, the legs' times add up to a step more each;
+        // rounded along the polyline (tried first), the samples cross the
+        // exits a little past its corners, where they often can (fresh
+        // first-order runs: 0.998, mc-small 1007 10.00 -> 9.77 s).
         1 => vec![vec![
             spared(
                 &full_speed_steps(stages, &corners, bound, chain.dt),
