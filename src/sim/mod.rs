@@ -700,20 +700,6 @@ fn corridor_stages(polyline: &Polyline, how: &CorridorMoving) -> corridor::Stage
     )
 }
 
-/// Whether `how`'s search leaves out stages of `polyline`'s corridor that
-/// a search keeping every stage would have (dropping only removes stages,
-/// so the two differ exactly where the counts do).
-pub fn drops_stages(polyline: &Polyline, how: &CorridorMoving) -> bool {
-    if polyline.corridor.cells.len() < 2 || how.dropping == Dropping::KeepEvery {
-        return false;
-    }
-    let keeping = CorridorMoving {
-        dropping: Dropping::KeepEvery,
-        ..*how
-    };
-    corridor_stages(polyline, how).list.len() < corridor_stages(polyline, &keeping).list.len()
-}
-
 /// Whether searches as `a` and `b` ask meet different stages of
 /// `polyline`'s corridor.
 pub fn stages_differ(polyline: &Polyline, a: &CorridorMoving, b: &CorridorMoving) -> bool {

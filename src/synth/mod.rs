@@ -608,28 +608,34 @@ fn synthesize_judged(
         let tries = &all[first..];
         // The rivals of the witness's own motion through the corridor: the
         // same lasso through every stage (a dropped stage can be the room a
-        // chain of order two or more needs to turn a corner at speed), and
-        // the alternative lassos.
-        let keeping_differs = options.motion == MotionKind::Corridor
-            && problem.order <= KEEPING_RIVAL_MAX_ORDER
-            && crate::sim::drops_stages(&polyline, &through_corridor);
-        let bridging = CorridorMoving {
-            dropping: Dropping::BridgingCorners,
-            ..through_corridor
-        };
-        let bridging_differs = options.motion == MotionKind::Corridor
-            && problem.order == BRIDGING_RIVAL_ORDER
-            && crate::sim::stages_differ(&polyline, &through_corridor, &bridging);
-        let rivals: Vec<Rival> = keeping_differs
-            .then_some(Rival {
-                lasso: None,
-                dropping: Dropping::KeepEvery,
-            })
+        // chain of order two or more needs to turn a corner at speed), the
+        // same lasso with its corners bridged, each at the orders it is
+        // raced at and where its stages differ, and the alternative lassos.
+        let witness_rivals = [
+            (
+                Dropping::KeepEvery,
+                problem.order <= KEEPING_RIVAL_MAX_ORDER,
+            ),
+            (
+                Dropping::BridgingCorners,
+                problem.order == BRIDGING_RIVAL_ORDER,
+            ),
+        ];
+        let rivals: Vec<Rival> = witness_rivals
             .into_iter()
-            .chain(bridging_differs.then_some(Rival {
+            .filter(|&(dropping, raced)| {
+                let rival = CorridorMoving {
+                    dropping,
+                    ..through_corridor
+                };
+                raced
+                    && options.motion == MotionKind::Corridor
+                    && crate::sim::stages_differ(&polyline, &through_corridor, &rival)
+            })
+            .map(|(dropping, _)| Rival {
                 lasso: None,
-                dropping: Dropping::BridgingCorners,
-            }))
+                dropping,
+            })
             .chain((0..alternatives.len()).map(|i| Rival {
                 lasso: Some(i),
                 dropping: through_corridor.dropping,
