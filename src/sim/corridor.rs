@@ -100,6 +100,7 @@ pub(super) fn stages(
     same_word: &dyn Fn(&Cell, &Cell) -> bool,
     free: Option<&FreeSpace>,
     dropping: Dropping,
+    reshaping: Reshaping,
 ) -> Stages {
     let cells = &corridor.cells;
     let last = cells.len() - 1;
@@ -108,7 +109,7 @@ pub(super) fn stages(
         let grown = [clearance, margin / 2.0]
             .into_iter()
             .filter(|&keep| keep >= margin / 2.0)
-            .find_map(|keep| grown_stages(corridor, margin, keep, free, dropping));
+            .find_map(|keep| grown_stages(corridor, margin, keep, free, dropping, reshaping));
         if let Some(grown) = grown {
             return grown;
         }
@@ -204,6 +205,18 @@ impl Dropping {
             _ => Dropping::WhereNeighboursMeet,
         }
     }
+}
+
+/// Whether grown stages keep the shapes they grew to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Reshaping {
+    /// As grown from the cells: what the tests measure reshaping against
+    /// (runs always reshape).
+    #[cfg_attr(not(test), allow(dead_code))]
+    AsGrown,
+    /// Regrown around the corners' polyline where that shortens it (see
+    /// [`reshape_along_corners`]).
+    AlongCorners,
 }
 
 /// Free space made of boxes, for growing stages of reach-or-recur witnesses
@@ -333,6 +346,7 @@ fn grown_stages(
     keep: f64,
     free: &FreeSpace,
     dropping: Dropping,
+    reshaping: Reshaping,
 ) -> Option<Stages> {
     let cells = &corridor.cells;
     let start = &cells[0].point;
@@ -474,6 +488,25 @@ fn grown_stages(
         kept = bridged;
         kept_cycle_start = bridged_cycle_start;
     }
+    let mut seen = vec![false; free.regions.len()];
+    let all_visited = kept
+        .iter()
+        .position(|b| {
+            b.regions.iter().for_each(|&r| seen[r] = true);
+            !seen.is_empty() && seen.iter().all(|&s| s)
+        })
+        .unwrap_or(kept.len());
+    if reshaping == Reshaping::AlongCorners {
+        reshape_along_corners(
+            &mut kept,
+            kept_cycle_start,
+            all_visited,
+            start,
+            free,
+            keep,
+            margin,
+        );
+    }
     let mut stages = Vec::with_capacity(kept.len());
     for (i, b) in kept.iter().enumerate() {
         // The cycle's first sample is also its last: where the cycle's
@@ -483,29 +516,157 @@ fn grown_stages(
         } else {
             b.inner.clone()
         };
-        let exit = match kept.get(i + 1) {
-            Some(next) => b.inner.intersection(&next.arrival)?,
-            None => b.inner.clone(),
-        };
         stages.push(Stage {
             inner: b.inner.clone(),
             entry,
-            exit,
+            exit: kept_exit(&kept, i)?,
         });
     }
-    let mut seen = vec![false; free.regions.len()];
-    let all_visited = kept
-        .iter()
-        .position(|b| {
-            b.regions.iter().for_each(|&r| seen[r] = true);
-            !seen.is_empty() && seen.iter().all(|&s| s)
-        })
-        .unwrap_or(stages.len());
     Some(Stages {
         list: stages,
         cycle_start: kept_cycle_start,
         all_visited,
     })
+}
+
+/// Where the kept box `i`'s last sample lies: in the next one's arrival.
+fn kept_exit(kept: &[GrownBox], i: usize) -> Option<BoxRegion> {
+    match kept.get(i + 1) {
+        Some(next) => kept[i].inner.intersection(&next.arrival),
+        None => Some(kept[i].inner.clone()),
+    }
+}
+
+/// The corners' polyline of a search through stages whose last samples lie
+/// in `exits` (the start's point first): the shortest by the largest axis
+/// distance, closed at `cycle_start`, leg `k` counted `weight(k)` times.
+fn corner_polyline(
+    exits: &[BoxRegion],
+    cycle_start: usize,
+    weight: &dyn Fn(usize) -> f64,
+) -> Option<Vec<Vec<f64>>> {
+    crate::plan::shortest_path_in(
+        exits,
+        crate::plan::Norm::Max,
+        Some(cycle_start),
+        weight,
+        SOLVER_ITERATIONS,
+    )
+}
+
+/// Each free kept box regrown where that shortens the corners' polyline
+/// through the stages (the legs after the first cycle's last visit, from
+/// `all_visited` on, counted [`LATE_LEG_WEIGHT`]). A box grown from the
+/// cells holds the polyline's leg through it, but its shape is the growth's
+/// (dense 1140, order 1: the start's box a strip up the wall, whose exit to
+/// the strip along the floor kept the chain from moving down and across at
+/// once). So the leg's own bounding box is grown again, one axis first for
+/// each axis, and the box that shortens the legs around it the most is
+/// taken, the corners in the two exits it changes placed again. Each box
+/// still holds its leg, so the polyline never lengthens. The start's and
+/// the cycle's first corners stay where they are.
+fn reshape_along_corners(
+    kept: &mut [GrownBox],
+    cycle_start: usize,
+    all_visited: usize,
+    start: &[f64],
+    free: &FreeSpace,
+    keep: f64,
+    margin: f64,
+) {
+    let late = all_visited.max(1) - 1;
+    let weight = |k: usize| if k < late { 1.0 } else { LATE_LEG_WEIGHT };
+    let point = |c: &[f64]| BoxRegion::new(c.to_vec(), c.to_vec());
+    let mut exits = vec![point(start)];
+    for i in 1..kept.len() {
+        let Some(exit) = kept_exit(kept, i) else {
+            return;
+        };
+        exits.push(exit);
+    }
+    let Some(mut corners) = corner_polyline(&exits, cycle_start, &weight) else {
+        return;
+    };
+    let d = start.len();
+    let length = |from: usize, corners: &[Vec<f64>]| -> f64 {
+        corners
+            .windows(2)
+            .enumerate()
+            .map(|(k, w)| weight(from + k) * max_axis_distance(&w[0], &w[1]))
+            .sum()
+    };
+    // The last box is pinned, so every free one has a next.
+    for i in 1..kept.len() - 1 {
+        if kept[i].pinned {
+            continue;
+        }
+        let leg = BoxRegion::new(
+            (0..d)
+                .map(|j| corners[i - 1][j].min(corners[i][j]))
+                .collect(),
+            (0..d)
+                .map(|j| corners[i - 1][j].max(corners[i][j]))
+                .collect(),
+        );
+        // The corners are the solver's, a hair off their boxes at most.
+        let Some(seed) = leg.intersection(&kept[i].inner) else {
+            continue;
+        };
+        let Some(kept_off) = [keep, keep / 2.0, keep / 4.0, keep / 8.0, margin / 2.0]
+            .into_iter()
+            .filter(|&k| k >= margin / 2.0)
+            .find(|&k| free.admits(&seed, &free.workspace, k))
+        else {
+            continue;
+        };
+        // The legs from corner `from` to corner i + 1 change.
+        let from = i.saturating_sub(2);
+        let mut best: Option<(f64, BoxRegion, Vec<Vec<f64>>)> = None;
+        for axis in 0..d {
+            let axes: Vec<usize> = std::iter::once(axis)
+                .chain((0..d).filter(|&j| j != axis))
+                .collect();
+            let grown = free.grow_along(seed.clone(), &free.workspace, kept_off, &axes);
+            if grown == kept[i].inner {
+                continue;
+            }
+            // A corner that stays must lie in its new exit.
+            let exit_of = |k: usize, exit: Option<BoxRegion>| match k {
+                0 => Some(point(start)).filter(|_| grown.contains(start)),
+                k if k == cycle_start => Some(point(&corners[k])).filter(|p| grown.contains(&p.lo)),
+                _ => exit,
+            };
+            let (Some(into), Some(out)) = (
+                exit_of(i - 1, kept[i - 1].inner.intersection(&grown)),
+                exit_of(i, grown.intersection(&kept[i + 1].arrival)),
+            ) else {
+                continue;
+            };
+            let mut local: Vec<BoxRegion> = corners[from..i - 1].iter().map(|c| point(c)).collect();
+            local.extend([into, out, point(&corners[i + 1])]);
+            let Some(placed) = crate::plan::shortest_path_in(
+                &local,
+                crate::plan::Norm::Max,
+                None,
+                &|k| weight(from + k),
+                SOLVER_ITERATIONS,
+            ) else {
+                continue;
+            };
+            let shorter = length(from, &placed);
+            let to_beat = best
+                .as_ref()
+                .map_or_else(|| length(from, &corners[from..=i + 1]), |b| b.0);
+            if shorter < to_beat - 1e-9 {
+                best = Some((shorter, grown, placed));
+            }
+        }
+        if let Some((_, grown, placed)) = best {
+            kept[i].arrival = grown.clone();
+            kept[i].inner = grown;
+            corners[from..=i + 1].clone_from_slice(&placed);
+        }
+    }
 }
 
 /// Most bridges between two stages.
@@ -581,6 +742,7 @@ fn bridges(
 }
 
 /// A stage's box grown into free space, while the formula is built.
+#[derive(Debug)]
 struct GrownBox {
     /// Where its samples lie.
     inner: BoxRegion,
@@ -785,16 +947,10 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
     exits[0] = BoxRegion::new(chain.init[..d].to_vec(), chain.init[..d].to_vec());
     let last = stages.len() - 1;
     exits[last] = stages[last].inner.clone();
-    let corners = crate::plan::shortest_path_in(
-        &exits,
-        crate::plan::Norm::Max,
-        Some(cycle_start),
-        &|k| match (k < late, chain.order) {
-            (false, 1) => LATE_LEG_WEIGHT,
-            _ => 1.0,
-        },
-        SOLVER_ITERATIONS,
-    )?;
+    let corners = corner_polyline(&exits, cycle_start, &|k| match (k < late, chain.order) {
+        (false, 1) => LATE_LEG_WEIGHT,
+        _ => 1.0,
+    })?;
     let single = |length: f64| rest_to_rest_steps(length, bound, chain);
     let seeded = seed.is_some();
     let (per_leg, whole) = match seed {
@@ -1999,6 +2155,71 @@ mod tests {
             }
         }
 
+        /// Along a chain of free boxes, each grown from a point of the one
+        /// before with its axes in turn, every box regrown is free, holds
+        /// the start where the first did, meets its neighbours, and the
+        /// corners' polyline through them is no longer; pinned boxes stay.
+        #[test]
+        fn regrown_boxes_are_free_meet_and_never_lengthen_the_polyline(
+            obstacles in proptest::collection::vec(
+                (proptest::collection::vec(-9i32..=8, 2), proptest::collection::vec(1i32..=6, 2)),
+                0..8,
+            ),
+            seed in proptest::collection::vec(-9i32..=9, 2),
+            walk in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0, proptest::bool::ANY), 2..7),
+        ) {
+            let free = free_space(&obstacles);
+            let (keep, margin) = (5e-4, 1e-3);
+            let start: Vec<f64> = seed.iter().map(|&v| v as f64 + 0.5).collect();
+            let at = |p: &[f64]| BoxRegion::new(p.to_vec(), p.to_vec());
+            prop_assume!(free.admits(&at(&start), &free.workspace, keep));
+            let grown_box = |inner: BoxRegion, pinned: bool| GrownBox {
+                arrival: inner.clone(),
+                inner,
+                pinned,
+                regions: vec![],
+            };
+            let mut kept = vec![grown_box(at(&start), true)];
+            let mut inner = free.grow(at(&start), &free.workspace, keep);
+            for (k, &(along, across, pinned)) in walk.iter().enumerate() {
+                let point: Vec<f64> = [along, across]
+                    .iter()
+                    .enumerate()
+                    .map(|(j, t)| inner.lo[j] + t * (inner.hi[j] - inner.lo[j]))
+                    .collect();
+                let axes = if k % 2 == 0 { [1, 0] } else { [0, 1] };
+                let next = free.grow_along(at(&point), &free.workspace, keep, &axes);
+                kept.push(grown_box(inner, pinned && k > 0));
+                inner = next;
+            }
+            kept.push(grown_box(inner, true));
+            let cycle_start = kept.len() - 2;
+            kept[cycle_start].pinned = true;
+            let polyline = |kept: &[GrownBox]| {
+                let exits: Option<Vec<BoxRegion>> = std::iter::once(Some(at(&start)))
+                    .chain((1..kept.len()).map(|i| kept_exit(kept, i)))
+                    .collect();
+                let corners = corner_polyline(&exits?, cycle_start, &|_| 1.0)?;
+                Some(corners.windows(2).map(|w| max_axis_distance(&w[0], &w[1])).sum::<f64>())
+            };
+            let before: Vec<BoxRegion> = kept.iter().map(|b| b.inner.clone()).collect();
+            let length = polyline(&kept);
+            prop_assume!(length.is_some());
+            let length = length.expect("assumed");
+            // Every leg counted alike, as `polyline` measures them.
+            let all_visited = kept.len() + 1;
+            reshape_along_corners(&mut kept, cycle_start, all_visited, &start, &free, keep, margin);
+            prop_assert!(kept[1].inner.contains(&start));
+            for (i, b) in kept.iter().enumerate() {
+                prop_assert!(b.pinned || free.admits(&b.inner, &free.workspace, margin / 2.0), "{b:?}");
+                prop_assert!(!b.pinned || b.inner == before[i], "pinned box {i} changed");
+                prop_assert_eq!(&b.arrival, &b.inner);
+                prop_assert!(kept_exit(&kept, i).is_some(), "box {i} misses the next");
+            }
+            let reshaped = polyline(&kept).expect("the exits still meet");
+            prop_assert!(reshaped <= length + 1e-6, "{reshaped} > {length}");
+        }
+
         /// Carving keeps a part of the box that is clear of every obstacle
         /// grown by the distance, or says there is none.
         #[test]
@@ -2077,7 +2298,17 @@ mod tests {
             ],
             cycle_start: 3,
         };
-        let with = |dropping| stages(&corridor, 1e-3, 0.0, &|_, _| true, Some(&free), dropping);
+        let with = |dropping| {
+            stages(
+                &corridor,
+                1e-3,
+                0.0,
+                &|_, _| true,
+                Some(&free),
+                dropping,
+                Reshaping::AsGrown,
+            )
+        };
         let (dropped, kept) = (
             with(Dropping::WhereNeighboursMeet),
             with(Dropping::KeepEvery),
@@ -2110,6 +2341,7 @@ mod tests {
             &|_, _| true,
             Some(free),
             Dropping::WhereNeighboursMeet,
+            Reshaping::AsGrown,
         )
     }
 
@@ -2179,7 +2411,15 @@ mod tests {
             ],
             cycle_start: 3,
         };
-        let grown = stages(&corridor, 1e-3, 0.0, &|_, _| true, Some(&free), dropping);
+        let grown = stages(
+            &corridor,
+            1e-3,
+            0.0,
+            &|_, _| true,
+            Some(&free),
+            dropping,
+            Reshaping::AsGrown,
+        );
         (grown, free)
     }
 
@@ -2241,6 +2481,87 @@ mod tests {
         };
         let (square, cut) = (arrival(&plain), arrival(&bridged));
         assert!(cut < square - 0.5, "bridged {cut} s, square {square} s");
+    }
+
+    /// A start beside a block, above a pocket under it, and a floor to a
+    /// goal at its far end: the start's box grows up the wall (x first, and
+    /// the block stops x), so the chain would first go down the wall.
+    fn wall_world(reshaping: Reshaping) -> (Stages, FreeSpace) {
+        // The block above the pocket, and the one beside the pocket whose
+        // top is the floor's ceiling.
+        let mut free = free_space(&[(vec![6, -5], vec![3, 13]), (vec![2, -9], vec![4, 17])]);
+        free.regions.push(boxed(&[-10.0, -10.0], &[-9.0, -9.0]));
+        let corridor = Corridor {
+            cells: vec![
+                point_cell(&[9.5, -7.0], true),
+                cell(&[9.0, -5.0], &[10.0, 8.0], false),
+                cell(&[-10.0, -10.0], &[10.0, -9.0], false),
+                cell(&[-10.0, -10.0], &[-9.0, -9.0], true),
+                cell(&[-10.0, -10.0], &[-9.0, -9.0], true),
+            ],
+            cycle_start: 3,
+        };
+        let grown = stages(
+            &corridor,
+            1e-3,
+            0.0,
+            &|_, _| true,
+            Some(&free),
+            Dropping::KeepEvery,
+            reshaping,
+        );
+        (grown, free)
+    }
+
+    #[test]
+    fn a_box_regrown_around_its_leg_lets_a_first_order_chain_cross_at_once() {
+        let (grown, free) = wall_world(Reshaping::AsGrown);
+        let (reshaped, _) = wall_world(Reshaping::AlongCorners);
+        let wall = &grown.list[1].inner;
+        assert!(
+            wall.lo[0] >= 9.0 && wall.lo[1] < -9.5 && wall.hi[1] > 7.0,
+            "{wall:?}"
+        );
+        // The start's box is the pocket and the wall's foot: it still holds
+        // the start, is free, and meets the floor across the pocket.
+        let pocket = &reshaped.list[1].inner;
+        assert!(pocket.contains(&[9.5, -7.0]), "{pocket:?}");
+        assert!(pocket.lo[0] < 6.01 && pocket.hi[1] < -4.99, "{pocket:?}");
+        assert!(free.admits(pocket, &free.workspace, 1e-3 / 2.0));
+        let floor = &reshaped.list[2].inner;
+        assert!(
+            reshaped.list[1].exit.lo[0] < 6.01,
+            "{:?}",
+            reshaped.list[1].exit
+        );
+        assert_eq!(reshaped.list[1].exit, pocket.intersection(floor).unwrap());
+        // Nothing else changes.
+        assert_eq!(reshaped.list.len(), grown.list.len());
+        for k in [0, 2, 3] {
+            assert_eq!(reshaped.list[k].inner, grown.list[k].inner, "stage {k}");
+        }
+        // Down the wall and along the floor, against across from the start.
+        let (input, init) = (boxed(&[-1.0, -1.0], &[1.0, 1.0]), [9.5, -7.0]);
+        let chain = Chain {
+            order: 1,
+            ..double_integrator(&init, &input, 0.05)
+        };
+        let goal = &free.regions[0];
+        let arrival = |stages: &Stages| {
+            let Found { prefix, cycle, .. } = corridor_reference(stages, &chain).expect("a motion");
+            let k = prefix
+                .states
+                .iter()
+                .chain(&cycle.states)
+                .position(|x| goal.contains(&x[..2]))
+                .expect("the goal is visited");
+            k as f64 * chain.dt
+        };
+        let (square, across) = (arrival(&grown), arrival(&reshaped));
+        // 9.5 - -9 = 18.5 s along x at full speed (and a step to round it);
+        // down the wall first, 1.6 s more here.
+        assert!(across < 18.6, "reshaped {across} s");
+        assert!(square > across + 1.0, "as grown {square} s");
     }
 
     /// At full speed, each leg's end is rounded up where the polyline has

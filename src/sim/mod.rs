@@ -18,6 +18,7 @@ pub use corridor::{
 use crate::abstraction::Cell;
 use crate::geometry::{BoxRegion, Shape};
 use crate::plan::{Polyline, Waypoint};
+use corridor::Reshaping;
 
 /// Options for [`simulate`].
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -697,6 +698,7 @@ fn corridor_stages(polyline: &Polyline, how: &CorridorMoving) -> corridor::Stage
         how.same_word,
         how.free,
         how.dropping,
+        Reshaping::AlongCorners,
     )
 }
 
