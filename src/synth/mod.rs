@@ -673,8 +673,16 @@ fn synthesize_judged(
             // is searched again with all of it, and run if that is sooner
             // still, hold and all (dense 069, order 2: every goal seen after
             // 9.5 s on its witness, 8.8 s on the lasso crossing towards its
-            // visits, searched again).
-            if let Some(rival) = chosen.checked_sub(1).map(|i| &others[i]) {
+            // visits, searched again). Where a search is made while the
+            // chain moves, that one continues the rival's motion instead,
+            // and the hold is spared (fresh orders 2 and 3, two alternating
+            // runs each: first cycles 0.9966 as long; dense 1197 7.65 ->
+            // 7.56 s, held 0.35 s instead of 0.40 s).
+            let again = chosen
+                .checked_sub(1)
+                .map(|i| &others[i])
+                .filter(|_| moving_search.rounds == 0);
+            if let Some(rival) = again {
                 // The hold (and a hold too long to be had) are those of the
                 // attempt run.
                 let (held, failure) = (run.hold_steps, run.failure.clone());
