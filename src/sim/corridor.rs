@@ -577,14 +577,10 @@ fn reshape_along_corners(
     let late = all_visited.max(1) - 1;
     let weight = |k: usize| if k < late { 1.0 } else { LATE_LEG_WEIGHT };
     let point = |c: &[f64]| BoxRegion::new(c.to_vec(), c.to_vec());
-    let mut exits = vec![point(start)];
-    for i in 1..kept.len() {
-        let Some(exit) = kept_exit(kept, i) else {
-            return;
-        };
-        exits.push(exit);
-    }
-    let Some(mut corners) = corner_polyline(&exits, cycle_start, &weight) else {
+    let exits: Option<Vec<BoxRegion>> = std::iter::once(Some(point(start)))
+        .chain((1..kept.len()).map(|i| kept_exit(kept, i)))
+        .collect();
+    let Some(mut corners) = exits.and_then(|e| corner_polyline(&e, cycle_start, &weight)) else {
         return;
     };
     let d = start.len();
@@ -2013,6 +2009,21 @@ mod tests {
         }
     }
 
+    /// Fewer than `count` obstacles of the world [-10, 10]^2 (as `free_space`
+    /// takes them), each at most `size` wide along an axis.
+    fn obstacles_in_world(
+        size: i32,
+        count: usize,
+    ) -> impl Strategy<Value = Vec<(Vec<i32>, Vec<i32>)>> {
+        proptest::collection::vec(
+            (
+                proptest::collection::vec(-9i32..=8, 2),
+                proptest::collection::vec(1i32..=size, 2),
+            ),
+            0..count,
+        )
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(300))]
 
@@ -2085,10 +2096,7 @@ mod tests {
         /// obstacle and stays in its limit, and no face can be pushed further.
         #[test]
         fn grown_boxes_are_free_and_maximal(
-            obstacles in proptest::collection::vec(
-                (proptest::collection::vec(-9i32..=8, 2), proptest::collection::vec(1i32..=4, 2)),
-                0..6,
-            ),
+            obstacles in obstacles_in_world(4, 6),
             seed in proptest::collection::vec(-9i32..=9, 2),
         ) {
             let free = free_space(&obstacles);
@@ -2122,10 +2130,7 @@ mod tests {
         /// held by neither box nor another bridge.
         #[test]
         fn bridges_are_free_hold_the_meeting_and_each_adds_room(
-            obstacles in proptest::collection::vec(
-                (proptest::collection::vec(-9i32..=8, 2), proptest::collection::vec(1i32..=6, 2)),
-                0..8,
-            ),
+            obstacles in obstacles_in_world(6, 8),
             seed in proptest::collection::vec(-9i32..=9, 2),
             along in 0.0f64..1.0,
             across in 0.0f64..1.0,
@@ -2161,10 +2166,7 @@ mod tests {
         /// corners' polyline through them is no longer; pinned boxes stay.
         #[test]
         fn regrown_boxes_are_free_meet_and_never_lengthen_the_polyline(
-            obstacles in proptest::collection::vec(
-                (proptest::collection::vec(-9i32..=8, 2), proptest::collection::vec(1i32..=6, 2)),
-                0..8,
-            ),
+            obstacles in obstacles_in_world(6, 8),
             seed in proptest::collection::vec(-9i32..=9, 2),
             walk in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0, proptest::bool::ANY), 2..7),
         ) {
@@ -2298,17 +2300,7 @@ mod tests {
             ],
             cycle_start: 3,
         };
-        let with = |dropping| {
-            stages(
-                &corridor,
-                1e-3,
-                0.0,
-                &|_, _| true,
-                Some(&free),
-                dropping,
-                Reshaping::AsGrown,
-            )
-        };
+        let with = |dropping| free_stages(&corridor, &free, dropping, Reshaping::AsGrown);
         let (dropped, kept) = (
             with(Dropping::WhereNeighboursMeet),
             with(Dropping::KeepEvery),
@@ -2334,12 +2326,9 @@ mod tests {
             ],
             cycle_start: 2,
         };
-        stages(
+        free_stages(
             &corridor,
-            1e-3,
-            0.0,
-            &|_, _| true,
-            Some(free),
+            free,
             Dropping::WhereNeighboursMeet,
             Reshaping::AsGrown,
         )
@@ -2398,6 +2387,38 @@ mod tests {
     /// again; the obstacles [-10, 9] x [-10, 5] and [-10, 6] x [5, 9] leave
     /// the pocket [6, 9] x [5, 9] by the corner. The stages as `dropping`
     /// says, and the free space.
+    /// The stages grown into `free` through `corridor`, margin 1e-3 and no
+    /// clearance asked for, every crossing reading nothing new.
+    fn free_stages(
+        corridor: &Corridor,
+        free: &FreeSpace,
+        dropping: Dropping,
+        reshaping: Reshaping,
+    ) -> Stages {
+        stages(
+            corridor,
+            1e-3,
+            0.0,
+            &|_, _| true,
+            Some(free),
+            dropping,
+            reshaping,
+        )
+    }
+
+    /// When the motion `chain` finds through `stages` first samples `goal`
+    /// (a 2-D box), in seconds.
+    fn arrival_at(stages: &Stages, chain: &Chain, goal: &BoxRegion) -> f64 {
+        let Found { prefix, cycle, .. } = corridor_reference(stages, chain).expect("a motion");
+        let k = prefix
+            .states
+            .iter()
+            .chain(&cycle.states)
+            .position(|x| goal.contains(&x[..2]))
+            .expect("the goal is visited");
+        k as f64 * chain.dt
+    }
+
     fn corner_world(dropping: Dropping) -> (Stages, FreeSpace) {
         let mut free = free_space(&[(vec![-10, -10], vec![19, 15]), (vec![-10, 5], vec![16, 4])]);
         free.regions.push(boxed(&[9.0, -10.0], &[10.0, -9.0]));
@@ -2411,15 +2432,7 @@ mod tests {
             ],
             cycle_start: 3,
         };
-        let grown = stages(
-            &corridor,
-            1e-3,
-            0.0,
-            &|_, _| true,
-            Some(&free),
-            dropping,
-            Reshaping::AsGrown,
-        );
+        let grown = free_stages(&corridor, &free, dropping, Reshaping::AsGrown);
         (grown, free)
     }
 
@@ -2468,17 +2481,7 @@ mod tests {
         // Through the pocket the chain turns the corner sooner.
         let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [-8.0, 9.5, 0.0, 0.0]);
         let chain = double_integrator(&init, &input, 0.05);
-        let goal = &free.regions[0];
-        let arrival = |grown: &Stages| {
-            let Found { prefix, cycle, .. } = corridor_reference(grown, &chain).expect("a motion");
-            let k = prefix
-                .states
-                .iter()
-                .chain(&cycle.states)
-                .position(|x| goal.contains(&x[..2]))
-                .expect("the goal is visited");
-            k as f64 * chain.dt
-        };
+        let arrival = |grown: &Stages| arrival_at(grown, &chain, &free.regions[0]);
         let (square, cut) = (arrival(&plain), arrival(&bridged));
         assert!(cut < square - 0.5, "bridged {cut} s, square {square} s");
     }
@@ -2501,15 +2504,7 @@ mod tests {
             ],
             cycle_start: 3,
         };
-        let grown = stages(
-            &corridor,
-            1e-3,
-            0.0,
-            &|_, _| true,
-            Some(&free),
-            Dropping::KeepEvery,
-            reshaping,
-        );
+        let grown = free_stages(&corridor, &free, Dropping::KeepEvery, reshaping);
         (grown, free)
     }
 
@@ -2546,17 +2541,7 @@ mod tests {
             order: 1,
             ..double_integrator(&init, &input, 0.05)
         };
-        let goal = &free.regions[0];
-        let arrival = |stages: &Stages| {
-            let Found { prefix, cycle, .. } = corridor_reference(stages, &chain).expect("a motion");
-            let k = prefix
-                .states
-                .iter()
-                .chain(&cycle.states)
-                .position(|x| goal.contains(&x[..2]))
-                .expect("the goal is visited");
-            k as f64 * chain.dt
-        };
+        let arrival = |stages: &Stages| arrival_at(stages, &chain, &free.regions[0]);
         let (square, across) = (arrival(&grown), arrival(&reshaped));
         // 9.5 - -9 = 18.5 s along x at full speed (and a step to round it);
         // down the wall first, 1.6 s more here.
