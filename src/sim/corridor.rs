@@ -386,10 +386,7 @@ fn grown_stages(
                         .last()
                         .is_none_or(|p| p.inner.intersection(b).is_some())
             };
-            let candidates: Vec<(BoxRegion, f64)> = [keep, keep / 2.0, keep / 4.0, keep / 8.0]
-                .into_iter()
-                .filter(|&k| k > margin / 2.0)
-                .chain([margin / 2.0])
+            let candidates: Vec<(BoxRegion, f64)> = distances_kept(keep, margin)
                 .filter_map(|k| {
                     let carved = free.carve(seed.clone(), k)?;
                     free.admits(&carved, &limit, k)
@@ -529,6 +526,15 @@ fn grown_stages(
     })
 }
 
+/// The distances a grown box keeps from obstacles, tried in turn: `keep`,
+/// then less, down to `margin / 2`.
+fn distances_kept(keep: f64, margin: f64) -> impl Iterator<Item = f64> {
+    [keep, keep / 2.0, keep / 4.0, keep / 8.0]
+        .into_iter()
+        .filter(move |&k| k > margin / 2.0)
+        .chain([margin / 2.0])
+}
+
 /// Where the kept box `i`'s last sample lies: in the next one's arrival.
 fn kept_exit(kept: &[GrownBox], i: usize) -> Option<BoxRegion> {
     match kept.get(i + 1) {
@@ -539,16 +545,17 @@ fn kept_exit(kept: &[GrownBox], i: usize) -> Option<BoxRegion> {
 
 /// The corners' polyline of a search through stages whose last samples lie
 /// in `exits` (the start's point first): the shortest by the largest axis
-/// distance, closed at `cycle_start`, leg `k` counted `weight(k)` times.
+/// distance, closed at `closed_at` when given, leg `k` counted `weight(k)`
+/// times.
 fn corner_polyline(
     exits: &[BoxRegion],
-    cycle_start: usize,
+    closed_at: Option<usize>,
     weight: &dyn Fn(usize) -> f64,
 ) -> Option<Vec<Vec<f64>>> {
     crate::plan::shortest_path_in(
         exits,
         crate::plan::Norm::Max,
-        Some(cycle_start),
+        closed_at,
         weight,
         SOLVER_ITERATIONS,
     )
@@ -580,7 +587,8 @@ fn reshape_along_corners(
     let exits: Option<Vec<BoxRegion>> = std::iter::once(Some(point(start)))
         .chain((1..kept.len()).map(|i| kept_exit(kept, i)))
         .collect();
-    let Some(mut corners) = exits.and_then(|e| corner_polyline(&e, cycle_start, &weight)) else {
+    let Some(mut corners) = exits.and_then(|e| corner_polyline(&e, Some(cycle_start), &weight))
+    else {
         return;
     };
     let d = start.len();
@@ -608,10 +616,8 @@ fn reshape_along_corners(
         let Some(seed) = leg.intersection(&kept[i].inner) else {
             continue;
         };
-        let Some(kept_off) = [keep, keep / 2.0, keep / 4.0, keep / 8.0, margin / 2.0]
-            .into_iter()
-            .filter(|&k| k >= margin / 2.0)
-            .find(|&k| free.admits(&seed, &free.workspace, k))
+        let Some(kept_off) =
+            distances_kept(keep, margin).find(|&k| free.admits(&seed, &free.workspace, k))
         else {
             continue;
         };
@@ -640,13 +646,7 @@ fn reshape_along_corners(
             };
             let mut local: Vec<BoxRegion> = corners[from..i - 1].iter().map(|c| point(c)).collect();
             local.extend([into, out, point(&corners[i + 1])]);
-            let Some(placed) = crate::plan::shortest_path_in(
-                &local,
-                crate::plan::Norm::Max,
-                None,
-                &|k| weight(from + k),
-                SOLVER_ITERATIONS,
-            ) else {
+            let Some(placed) = corner_polyline(&local, None, &|k| weight(from + k)) else {
                 continue;
             };
             let shorter = length(from, &placed);
@@ -943,10 +943,14 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
     exits[0] = BoxRegion::new(chain.init[..d].to_vec(), chain.init[..d].to_vec());
     let last = stages.len() - 1;
     exits[last] = stages[last].inner.clone();
-    let corners = corner_polyline(&exits, cycle_start, &|k| match (k < late, chain.order) {
-        (false, 1) => LATE_LEG_WEIGHT,
-        _ => 1.0,
-    })?;
+    let corners = corner_polyline(
+        &exits,
+        Some(cycle_start),
+        &|k| match (k < late, chain.order) {
+            (false, 1) => LATE_LEG_WEIGHT,
+            _ => 1.0,
+        },
+    )?;
     let single = |length: f64| rest_to_rest_steps(length, bound, chain);
     let seeded = seed.is_some();
     let (per_leg, whole) = match seed {
@@ -2201,7 +2205,7 @@ mod tests {
                 let exits: Option<Vec<BoxRegion>> = std::iter::once(Some(at(&start)))
                     .chain((1..kept.len()).map(|i| kept_exit(kept, i)))
                     .collect();
-                let corners = corner_polyline(&exits?, cycle_start, &|_| 1.0)?;
+                let corners = corner_polyline(&exits?, Some(cycle_start), &|_| 1.0)?;
                 Some(corners.windows(2).map(|w| max_axis_distance(&w[0], &w[1])).sum::<f64>())
             };
             let before: Vec<BoxRegion> = kept.iter().map(|b| b.inner.clone()).collect();

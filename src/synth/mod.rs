@@ -628,8 +628,12 @@ fn synthesize_judged(
                     dropping,
                     ..through_corridor
                 };
+                // A rival growing its stages as the witness does (keeping
+                // every stage at order 1) is the witness: its stages are
+                // not grown twice to find that out.
                 raced
                     && options.motion == MotionKind::Corridor
+                    && dropping != through_corridor.dropping
                     && crate::sim::stages_differ(&polyline, &through_corridor, &rival)
             })
             .map(|(dropping, _)| Rival {
@@ -677,7 +681,7 @@ fn synthesize_judged(
             // chain moves, that one continues the rival's motion instead,
             // and the hold is spared (fresh orders 2 and 3, two alternating
             // runs each: first cycles 0.9966 as long; dense 1197 7.65 ->
-            // 7.56 s, held 0.35 s instead of 0.40 s).
+            // 7.56 s, held 0.25 s instead of 0.35 s).
             let again = chosen
                 .checked_sub(1)
                 .map(|i| &others[i])
