@@ -58,13 +58,29 @@ impl AxisProgram<'_> {
             AxisSolver::Clarabel => self.solve_by_clarabel(),
             // A program the method does not lay out (an empty range) is
             // Clarabel's to judge.
-            AxisSolver::Structured => match Structure::of(self) {
-                Some(structure) => match structure.solve() {
-                    Outcome::Solved(u) => Some(u),
-                    Outcome::Infeasible | Outcome::Undecided => None,
-                },
+            AxisSolver::Structured => match self.structured() {
+                Some(Outcome::Solved(u)) => Some(u),
+                Some(Outcome::Infeasible | Outcome::Undecided) => None,
                 None => self.solve_by_clarabel(),
             },
+        }
+    }
+
+    /// The structured method's outcome, `None` where it does not lay the
+    /// program out (see [`Structure::of`]; orders above 6 too).
+    fn structured(&self) -> Option<Outcome> {
+        const _: () = assert!(super::STRUCTURED_MAX_ORDER <= 6, "laid out up to order 6");
+        fn by<const R: usize>(program: &AxisProgram) -> Option<Outcome> {
+            Structure::<R>::of(program).map(|s| s.solve())
+        }
+        match self.x0.len() {
+            1 => by::<1>(self),
+            2 => by::<2>(self),
+            3 => by::<3>(self),
+            4 => by::<4>(self),
+            5 => by::<5>(self),
+            6 => by::<6>(self),
+            _ => None,
         }
     }
 
@@ -181,17 +197,17 @@ const SMALLEST_STEP: f64 = 1e-10;
 /// Share of the way to a bound a step goes at most.
 const STEP_SHARE: f64 = 0.99;
 
-/// The program laid out for the structured method. Variables are numbered
-/// as Clarabel's: `u_k` is `k`, state entry `i` of block end `k >= 1` is
-/// `n + (k - 1) r + i`.
-struct Structure {
+/// The program laid out for the structured method, its order `R` in the
+/// type so that the recursion's loops, where its time goes, have fixed
+/// lengths. Variables are numbered as Clarabel's: `u_k` is `k`, state entry
+/// `i` of block end `k >= 1` is `n + (k - 1) R + i`.
+struct Structure<const R: usize> {
     n: usize,
-    r: usize,
     /// Per block, `A_k` row by row.
-    a: Vec<f64>,
+    a: Vec<[[f64; R]; R]>,
     /// Per block, `B_k`.
-    b: Vec<f64>,
-    x0: Vec<f64>,
+    b: Vec<[f64; R]>,
+    x0: [f64; R],
     /// Per variable, its bounds (infinite where there is none; `lo < hi`).
     lo: Vec<f64>,
     hi: Vec<f64>,
@@ -202,11 +218,29 @@ struct Structure {
 /// The Riccati recursion's factors for one Hessian: per block `k`, the
 /// value's Hessian `P_(k+1)` after it, `P_(k+1) B_k`, `S_k` and the
 /// feedback `K_k`.
-struct Factors {
-    p: Vec<f64>,
-    pb: Vec<f64>,
+struct Factors<const R: usize> {
+    p: Vec<[[f64; R]; R]>,
+    pb: Vec<[f64; R]>,
     s: Vec<f64>,
-    k: Vec<f64>,
+    k: Vec<[f64; R]>,
+}
+
+impl<const R: usize> Factors<R> {
+    fn new(n: usize) -> Self {
+        Factors {
+            p: vec![[[0.0; R]; R]; n],
+            pb: vec![[0.0; R]; n],
+            s: vec![0.0; n],
+            k: vec![[0.0; R]; n],
+        }
+    }
+}
+
+/// The backward sweep's values of one solve, kept for its forward sweep:
+/// per block, the value's gradient after it and the input's offset.
+struct Sweep<const R: usize> {
+    grad: Vec<[f64; R]>,
+    kappa: Vec<f64>,
 }
 
 /// How the structured method ends.
@@ -226,33 +260,59 @@ struct Direction {
     lambda: Vec<f64>,
 }
 
-impl Structure {
-    /// `None` when some variable's range is empty or a point (but a
-    /// position's, which is fixed by an equality).
-    fn of(program: &AxisProgram) -> Option<Structure> {
+impl Direction {
+    fn zeros(vars: usize, rows: usize) -> Self {
+        Direction {
+            z: vec![0.0; vars],
+            lambda: vec![0.0; rows],
+        }
+    }
+}
+
+fn dot<const R: usize>(a: &[f64; R], b: &[f64; R]) -> f64 {
+    a.iter().zip(b).map(|(a, b)| a * b).sum()
+}
+
+/// An equality's left side at `z`.
+fn apply(terms: &[(usize, f64)], z: &[f64]) -> f64 {
+    terms.iter().map(|&(v, c)| c * z[v]).sum()
+}
+
+/// The largest magnitude in `values`.
+fn worst(values: &[f64]) -> f64 {
+    values.iter().fold(0.0f64, |s, v| s.max(v.abs()))
+}
+
+impl<const R: usize> Structure<R> {
+    /// `None` when the program is not of order `R`, or some variable's
+    /// range is empty or a point (but a position's, which is fixed by an
+    /// equality).
+    fn of(program: &AxisProgram) -> Option<Self> {
         let n = program.lo.len();
-        let r = program.x0.len();
         let below = |a: f64, b: f64| a.partial_cmp(&b) == Some(std::cmp::Ordering::Less);
+        let x0: [f64; R] = program.x0.try_into().ok()?;
         if n == 0 || program.maps.len() != n || !below(program.u_lo, program.u_hi) {
             return None;
         }
-        let vars = n + n * r;
-        let mut a = Vec::with_capacity(n * r * r);
-        let mut b = Vec::with_capacity(n * r);
-        for (A, B) in &program.maps {
-            for i in 0..r {
-                a.extend((0..r).map(|l| A[(i, l)]));
-            }
-            b.extend(B.iter());
-        }
+        let a = program
+            .maps
+            .iter()
+            .map(|(A, _)| std::array::from_fn(|i| std::array::from_fn(|l| A[(i, l)])))
+            .collect();
+        let b = program
+            .maps
+            .iter()
+            .map(|(_, B)| std::array::from_fn(|i| B[i]))
+            .collect();
+        let vars = n + n * R;
         let mut lo = vec![f64::NEG_INFINITY; vars];
         let mut hi = vec![f64::INFINITY; vars];
         lo[..n].fill(program.u_lo);
         hi[..n].fill(program.u_hi);
-        let x = |k: usize, i: usize| n + (k - 1) * r + i;
+        let x = |k: usize, i: usize| n + (k - 1) * R + i;
         let mut equalities = Vec::new();
         for k in 1..=n {
-            for (i, &bound) in program.state_bounds.iter().enumerate().take(r) {
+            for (i, &bound) in program.state_bounds.iter().enumerate().take(R) {
                 if bound.is_finite() {
                     lo[x(k, i)] = -bound;
                     hi[x(k, i)] = bound;
@@ -275,7 +335,7 @@ impl Structure {
             }
         }
         let p = program.cycle_first;
-        for i in 0..r {
+        for i in 0..R {
             match p {
                 0 => equalities.push((vec![(x(n, i), 1.0)], program.x0[i])),
                 p if p < n => equalities.push((vec![(x(n, i), 1.0), (x(p, i), -1.0)], 0.0)),
@@ -284,10 +344,9 @@ impl Structure {
         }
         Some(Structure {
             n,
-            r,
             a,
             b,
-            x0: program.x0.to_vec(),
+            x0,
             lo,
             hi,
             equalities,
@@ -295,31 +354,28 @@ impl Structure {
     }
 
     fn x(&self, k: usize, i: usize) -> usize {
-        self.n + (k - 1) * self.r + i
+        self.n + (k - 1) * R + i
     }
 
     /// Block end `k`'s state (the start's for `k == 0`).
-    fn state<'v>(&'v self, z: &'v [f64], k: usize) -> &'v [f64] {
+    fn state<'v>(&'v self, z: &'v [f64], k: usize) -> &'v [f64; R] {
         match k {
             0 => &self.x0,
-            _ => &z[self.x(k, 0)..self.x(k, 0) + self.r],
+            _ => {
+                let at = self.x(k, 0);
+                z[at..at + R].try_into().expect("a state has R entries")
+            }
         }
     }
 
     /// Per model row (block `k`, entry `i`): `x_(k+1) - A_k x_k - B_k u_k`.
-    fn model_residual(&self, z: &[f64]) -> Vec<f64> {
-        let (n, r) = (self.n, self.r);
-        let mut out = vec![0.0; n * r];
-        for k in 0..n {
-            let before = self.state(z, k);
-            let after = self.state(z, k + 1);
-            for i in 0..r {
-                let row = &self.a[(k * r + i) * r..(k * r + i + 1) * r];
-                let ax: f64 = row.iter().zip(before).map(|(a, x)| a * x).sum();
-                out[k * r + i] = after[i] - ax - self.b[k * r + i] * z[k];
+    fn model_residual(&self, z: &[f64], out: &mut [f64]) {
+        for k in 0..self.n {
+            let (before, after) = (self.state(z, k), self.state(z, k + 1));
+            for i in 0..R {
+                out[k * R + i] = after[i] - dot(&self.a[k][i], before) - self.b[k][i] * z[k];
             }
         }
-        out
     }
 
     /// Adds `E' lambda + G' mu` to `out`: the model rows' and the other
@@ -330,135 +386,117 @@ impl Structure {
                 out[v] += c * y;
             }
         }
-        let (n, r) = (self.n, self.r);
-        for k in 0..n {
-            let l = &lambda[k * r..(k + 1) * r];
-            for i in 0..r {
-                out[self.x(k + 1, i)] += l[i];
-                out[k] -= self.b[k * r + i] * l[i];
-                if k > 0 {
-                    let row = &self.a[(k * r + i) * r..(k * r + i + 1) * r];
+        for k in 0..self.n {
+            let l = &lambda[k * R..(k + 1) * R];
+            let after = self.x(k + 1, 0);
+            for i in 0..R {
+                out[after + i] += l[i];
+                out[k] -= self.b[k][i] * l[i];
+            }
+            if k > 0 {
+                let before = self.x(k, 0);
+                for (row, &li) in self.a[k].iter().zip(l) {
                     for (m, a) in row.iter().enumerate() {
-                        out[self.x(k, m)] -= a * l[i];
+                        out[before + m] -= a * li;
                     }
                 }
             }
         }
     }
 
-    /// The Riccati factors for the diagonal Hessian `h`.
-    fn factor(&self, h: &[f64]) -> Option<Factors> {
-        let (n, r) = (self.n, self.r);
-        let mut p = vec![0.0; n * r * r];
-        let mut pbs = vec![0.0; n * r];
-        let mut s = vec![0.0; n];
-        let mut gain = vec![0.0; n * r];
+    /// The Riccati factors for the diagonal Hessian `h`, into `f`; false
+    /// when the recursion breaks down.
+    fn factor(&self, h: &[f64], f: &mut Factors<R>) -> bool {
+        let n = self.n;
         // The value's Hessian after the last block: the last state's own.
-        let mut next: Vec<f64> = vec![0.0; r * r];
-        for i in 0..r {
-            next[i * r + i] = h[self.x(n, i)];
+        let mut next = [[0.0; R]; R];
+        for (i, row) in next.iter_mut().enumerate() {
+            row[i] = h[self.x(n, i)];
         }
-        let mut pb = vec![0.0; r];
-        let mut apb = vec![0.0; r];
-        let mut pa = vec![0.0; r * r];
         for k in (0..n).rev() {
-            let a = &self.a[k * r * r..(k + 1) * r * r];
-            let b = &self.b[k * r..(k + 1) * r];
-            for i in 0..r {
-                pb[i] = (0..r).map(|l| next[i * r + l] * b[l]).sum();
-            }
-            let sk = h[k] + (0..r).map(|i| b[i] * pb[i]).sum::<f64>();
+            let (a, b) = (&self.a[k], &self.b[k]);
+            let pb: [f64; R] = std::array::from_fn(|i| dot(&next[i], b));
+            let sk = h[k] + dot(b, &pb);
             if !(sk > 0.0 && sk.is_finite()) {
-                return None;
+                return false;
             }
             // A' P B, and K = -(B' P A) / S.
-            for m in 0..r {
-                apb[m] = (0..r).map(|i| a[i * r + m] * pb[i]).sum();
-                gain[k * r + m] = -apb[m] / sk;
-            }
-            p[k * r * r..(k + 1) * r * r].copy_from_slice(&next);
-            pbs[k * r..(k + 1) * r].copy_from_slice(&pb);
-            s[k] = sk;
+            let apb: [f64; R] = std::array::from_fn(|m| (0..R).map(|i| a[i][m] * pb[i]).sum());
+            f.k[k] = apb.map(|v| -v / sk);
+            f.p[k] = next;
+            f.pb[k] = pb;
+            f.s[k] = sk;
             if k == 0 {
                 break;
             }
             // P_k = Q_k + A' P A - (A' P B)(A' P B)' / S, kept symmetric.
-            for i in 0..r {
-                for m in 0..r {
-                    pa[i * r + m] = (0..r).map(|l| next[i * r + l] * a[l * r + m]).sum();
-                }
-            }
-            for i in 0..r {
-                for m in i..r {
-                    let apa: f64 = (0..r).map(|l| a[l * r + i] * pa[l * r + m]).sum();
+            let pa: [[f64; R]; R] = std::array::from_fn(|i| {
+                std::array::from_fn(|m| (0..R).map(|l| next[i][l] * a[l][m]).sum())
+            });
+            for i in 0..R {
+                for m in i..R {
+                    let apa: f64 = (0..R).map(|l| a[l][i] * pa[l][m]).sum();
                     let v = apa - apb[i] * apb[m] / sk;
-                    next[i * r + m] = v;
-                    next[m * r + i] = v;
+                    next[i][m] = v;
+                    next[m][i] = v;
                 }
-                next[i * r + i] += h[self.x(k, i)];
+                next[i][i] += h[self.x(k, i)];
             }
         }
-        Some(Factors {
-            p,
-            pb: pbs,
-            s,
-            k: gain,
-        })
+        true
     }
 
     /// The solution of `H dz + E' dlambda = rz`, `E dz = re` (the model
-    /// rows), by the Riccati recursion.
-    fn solve_model(&self, f: &Factors, rz: &[f64], re: &[f64]) -> Direction {
-        let (n, r) = (self.n, self.r);
-        // The value's gradient after each block, backwards; kappa per block.
-        let mut grad = vec![0.0; n * r];
-        let mut kappa = vec![0.0; n];
-        let mut next: Vec<f64> = (0..r).map(|i| -rz[self.x(n, i)]).collect();
-        let mut h = vec![0.0; r];
-        for k in (0..n).rev() {
-            let p = &f.p[k * r * r..(k + 1) * r * r];
-            let a = &self.a[k * r * r..(k + 1) * r * r];
-            let b = &self.b[k * r..(k + 1) * r];
-            let e = &re[k * r..(k + 1) * r];
-            grad[k * r..(k + 1) * r].copy_from_slice(&next);
-            for i in 0..r {
-                h[i] = (0..r).map(|l| p[i * r + l] * e[l]).sum::<f64>() + next[i];
+    /// rows; zero when `None`), by the Riccati recursion, into `d`.
+    fn solve_model(
+        &self,
+        f: &Factors<R>,
+        rz: &[f64],
+        re: Option<&[f64]>,
+        sweep: &mut Sweep<R>,
+        d: &mut Direction,
+    ) {
+        let n = self.n;
+        let offset = |k: usize| -> [f64; R] {
+            match re {
+                Some(re) => re[k * R..(k + 1) * R].try_into().expect("R rows a block"),
+                None => [0.0; R],
             }
-            let bh: f64 = (0..r).map(|i| b[i] * h[i]).sum();
-            kappa[k] = -(bh - rz[k]) / f.s[k];
+        };
+        // The value's gradient after each block, backwards; kappa per block.
+        let mut next: [f64; R] = std::array::from_fn(|i| -rz[self.x(n, i)]);
+        for k in (0..n).rev() {
+            let (p, a, b) = (&f.p[k], &self.a[k], &self.b[k]);
+            sweep.grad[k] = next;
+            let e = offset(k);
+            let mut h: [f64; R] = std::array::from_fn(|i| dot(&p[i], &e) + next[i]);
+            sweep.kappa[k] = -(dot(b, &h) - rz[k]) / f.s[k];
             if k == 0 {
                 break;
             }
             // p_k = q_k + A' (P (B kappa + e) + p).
-            for (h, pb) in h.iter_mut().zip(&f.pb[k * r..(k + 1) * r]) {
-                *h += kappa[k] * pb;
+            for (h, pb) in h.iter_mut().zip(&f.pb[k]) {
+                *h += sweep.kappa[k] * pb;
             }
-            for m in 0..r {
-                next[m] = -rz[self.x(k, m)] + (0..r).map(|i| a[i * r + m] * h[i]).sum::<f64>();
-            }
+            let before = self.x(k, 0);
+            next = std::array::from_fn(|m| {
+                -rz[before + m] + (0..R).map(|i| a[i][m] * h[i]).sum::<f64>()
+            });
         }
-        let mut z = vec![0.0; self.lo.len()];
-        let mut lambda = vec![0.0; n * r];
-        let mut x = vec![0.0; r];
-        let mut after = vec![0.0; r];
+        let mut x = [0.0; R];
         for k in 0..n {
-            let a = &self.a[k * r * r..(k + 1) * r * r];
-            let b = &self.b[k * r..(k + 1) * r];
-            let du = (0..r).map(|m| f.k[k * r + m] * x[m]).sum::<f64>() + kappa[k];
-            z[k] = du;
-            for i in 0..r {
-                after[i] =
-                    (0..r).map(|m| a[i * r + m] * x[m]).sum::<f64>() + b[i] * du + re[k * r + i];
+            let (a, b) = (&self.a[k], &self.b[k]);
+            let du = dot(&f.k[k], &x) + sweep.kappa[k];
+            d.z[k] = du;
+            let e = offset(k);
+            let after: [f64; R] = std::array::from_fn(|i| dot(&a[i], &x) + b[i] * du + e[i]);
+            let at = self.x(k + 1, 0);
+            for i in 0..R {
+                d.lambda[k * R + i] = -(dot(&f.p[k][i], &after) + sweep.grad[k][i]);
+                d.z[at + i] = after[i];
             }
-            let p = &f.p[k * r * r..(k + 1) * r * r];
-            for i in 0..r {
-                let px: f64 = (0..r).map(|m| p[i * r + m] * after[m]).sum();
-                lambda[k * r + i] = -(px + grad[k * r + i]);
-                z[self.x(k + 1, i)] = after[i];
-            }
-            x.copy_from_slice(&after);
+            x = after;
         }
-        Direction { z, lambda }
     }
 
     /// Whether the equalities' multipliers `(lambda, mu)` are a Farkas
@@ -467,19 +505,15 @@ impl Structure {
     /// terms in unbounded variables vanishing). An interior-point method's
     /// multipliers grow along such a combination when there is one.
     fn proves_infeasible(&self, lambda: &[f64], mu: &[f64]) -> bool {
-        let size = lambda.iter().chain(mu).fold(0.0f64, |s, v| s.max(v.abs()));
+        let size = worst(lambda).max(worst(mu));
         if size.is_nan() || size <= CERTIFICATE_SIZE {
             return false;
         }
         let mut g = vec![0.0; self.lo.len()];
         self.add_transpose(lambda, mu, &mut g);
         // The model's right side is only the first block's, A_0 x0.
-        let r = self.r;
-        let right: f64 = (0..r)
-            .map(|i| {
-                let row = &self.a[i * r..(i + 1) * r];
-                lambda[i] * row.iter().zip(&self.x0).map(|(a, x)| a * x).sum::<f64>()
-            })
+        let right: f64 = (0..R)
+            .map(|i| lambda[i] * dot(&self.a[0][i], &self.x0))
             .chain(self.equalities.iter().zip(mu).map(|((_, rhs), y)| y * rhs))
             .sum();
         let (mut least, mut most) = (0.0, 0.0);
@@ -507,17 +541,14 @@ impl Structure {
         self.iterate().unwrap_or(Outcome::Undecided)
     }
 
-    /// The iterations of [`Structure::solve`]; `None` on a numerical failure.
+    /// The iterations of [`Structure::solve`]; `None` on a numerical
+    /// failure. Every vector is allocated once, before the first.
     fn iterate(&self) -> Option<Outcome> {
-        let (n, vars) = (self.n, self.lo.len());
-        let m = self.equalities.len();
-        let bounded: Vec<usize> = (0..vars)
-            .filter(|&v| self.lo[v].is_finite() || self.hi[v].is_finite())
-            .collect();
-        let sides = bounded
-            .iter()
-            .map(|&v| self.lo[v].is_finite() as usize + self.hi[v].is_finite() as usize)
-            .sum::<usize>() as f64;
+        let (n, vars, m) = (self.n, self.lo.len(), self.equalities.len());
+        // The bounded sides: variables with a lower bound, with an upper.
+        let lower: Vec<usize> = (0..vars).filter(|&v| self.lo[v].is_finite()).collect();
+        let upper: Vec<usize> = (0..vars).filter(|&v| self.hi[v].is_finite()).collect();
+        let sides = (lower.len() + upper.len()) as f64;
         let mut z: Vec<f64> = (0..vars)
             .map(|v| match (self.lo[v].is_finite(), self.hi[v].is_finite()) {
                 (true, true) => 0.5 * (self.lo[v] + self.hi[v]),
@@ -531,14 +562,18 @@ impl Structure {
                 z[v] = *rhs;
             }
         }
-        let mut lambda = vec![0.0; n * self.r];
+        let rows = n * R;
+        let mut lambda = vec![0.0; rows];
         let mut mu = vec![0.0; m];
-        let mut w_lo: Vec<f64> = (0..vars)
-            .map(|v| self.lo[v].is_finite() as u8 as f64)
-            .collect();
-        let mut w_hi: Vec<f64> = (0..vars)
-            .map(|v| self.hi[v].is_finite() as u8 as f64)
-            .collect();
+        // A side's multiplier and slack are 0 where it has no bound.
+        let mut w_lo = vec![0.0; vars];
+        let mut w_hi = vec![0.0; vars];
+        for &v in &lower {
+            w_lo[v] = 1.0;
+        }
+        for &v in &upper {
+            w_hi[v] = 1.0;
+        }
         let scale = 1.0
             + self
                 .lo
@@ -547,51 +582,61 @@ impl Structure {
                 .chain(&self.x0)
                 .filter(|v| v.is_finite())
                 .fold(0.0f64, |s, v| s.max(v.abs()));
-        let slacks = |z: &[f64], v: usize| (z[v] - self.lo[v], self.hi[v] - z[v]);
-        // An equality's left side at `z`.
-        let apply = |terms: &[(usize, f64)], z: &[f64]| -> f64 {
-            terms.iter().map(|&(v, c)| c * z[v]).sum()
+        let mut model = vec![0.0; rows];
+        let mut minus_model = vec![0.0; rows];
+        let mut equal = vec![0.0; m];
+        let mut dual = vec![0.0; vars];
+        let mut h = vec![0.0; vars];
+        let mut sl = vec![0.0; vars];
+        let mut sh = vec![0.0; vars];
+        let mut rz = vec![0.0; vars];
+        let mut unit = vec![0.0; vars];
+        let mut factors = Factors::<R>::new(n);
+        let mut sweep = Sweep {
+            grad: vec![[0.0; R]; n],
+            kappa: vec![0.0; n],
         };
+        let mut bordered: Vec<Direction> = (0..m).map(|_| Direction::zeros(vars, rows)).collect();
+        let mut affine = Direction::zeros(vars, rows);
+        let mut step = Direction::zeros(vars, rows);
+        let (mut al, mut ah) = (vec![0.0; vars], vec![0.0; vars]);
+        let (mut dl, mut dh) = (vec![0.0; vars], vec![0.0; vars]);
+        let (mut t_lo, mut t_hi) = (vec![0.0; vars], vec![0.0; vars]);
+        let mut dmu = vec![0.0; m];
         for _ in 0..MAX_ITERATIONS {
-            let model = self.model_residual(&z);
-            let equal: Vec<f64> = self
-                .equalities
-                .iter()
-                .map(|(terms, rhs)| apply(terms, &z) - rhs)
-                .collect();
-            let mut dual = vec![0.0; vars];
+            self.model_residual(&z, &mut model);
+            for (e, (terms, rhs)) in equal.iter_mut().zip(&self.equalities) {
+                *e = apply(terms, &z) - rhs;
+            }
+            dual.fill(0.0);
             for k in 0..n {
                 dual[k] = ENERGY * z[k];
             }
             self.add_transpose(&lambda, &mu, &mut dual);
-            for &v in &bounded {
-                dual[v] += w_hi[v] - w_lo[v];
+            for ((d, hi), lo) in dual.iter_mut().zip(&w_hi).zip(&w_lo) {
+                *d += hi - lo;
+            }
+            for &v in &lower {
+                sl[v] = z[v] - self.lo[v];
+            }
+            for &v in &upper {
+                sh[v] = self.hi[v] - z[v];
             }
             // The mean complementarity a step `alpha` along (d, dl, dh) reaches.
             let complementarity = |alpha: f64, d: &[f64], dl: &[f64], dh: &[f64]| {
-                bounded
+                let low: f64 = lower
                     .iter()
-                    .map(|&v| {
-                        let (sl, sh) = slacks(&z, v);
-                        let step = alpha * d[v];
-                        let lo = if self.lo[v].is_finite() {
-                            (sl + step) * (w_lo[v] + alpha * dl[v])
-                        } else {
-                            0.0
-                        };
-                        let hi = if self.hi[v].is_finite() {
-                            (sh - step) * (w_hi[v] + alpha * dh[v])
-                        } else {
-                            0.0
-                        };
-                        lo + hi
-                    })
-                    .sum::<f64>()
-                    / sides
+                    .map(|&v| (sl[v] + alpha * d[v]) * (w_lo[v] + alpha * dl[v]))
+                    .sum();
+                let high: f64 = upper
+                    .iter()
+                    .map(|&v| (sh[v] - alpha * d[v]) * (w_hi[v] + alpha * dh[v]))
+                    .sum();
+                (low + high) / sides
             };
-            let zero = vec![0.0; vars];
-            let gap = complementarity(0.0, &zero, &zero, &zero);
-            let worst = |r: &[f64]| r.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            let gap = (lower.iter().map(|&v| sl[v] * w_lo[v]).sum::<f64>()
+                + upper.iter().map(|&v| sh[v] * w_hi[v]).sum::<f64>())
+                / sides;
             let primal = worst(&model).max(worst(&equal));
             let largest_multiplier = worst(&lambda)
                 .max(worst(&mu))
@@ -610,32 +655,28 @@ impl Structure {
                 return Some(Outcome::Infeasible);
             }
             // The Hessian with the bounds' barrier terms.
-            let mut h = vec![0.0; vars];
             h[..n].fill(ENERGY);
-            for &v in &bounded {
-                let (sl, sh) = slacks(&z, v);
-                if self.lo[v].is_finite() {
-                    h[v] += w_lo[v] / sl;
-                }
-                if self.hi[v].is_finite() {
-                    h[v] += w_hi[v] / sh;
-                }
+            h[n..].fill(0.0);
+            for &v in &lower {
+                h[v] += w_lo[v] / sl[v];
             }
-            let factors = self.factor(&h)?;
+            for &v in &upper {
+                h[v] += w_hi[v] / sh[v];
+            }
+            if !self.factor(&h, &mut factors) {
+                return None;
+            }
             // The other equalities border the model's system: per row, the
             // direction its multiplier moves, and their Schur complement.
-            let zero_model = vec![0.0; model.len()];
-            let bordered: Vec<Direction> = self
-                .equalities
-                .iter()
-                .map(|(terms, _)| {
-                    let mut rz = vec![0.0; vars];
-                    for &(v, c) in terms {
-                        rz[v] = -c;
-                    }
-                    self.solve_model(&factors, &rz, &zero_model)
-                })
-                .collect();
+            for ((terms, _), d) in self.equalities.iter().zip(&mut bordered) {
+                for &(v, c) in terms {
+                    unit[v] = -c;
+                }
+                self.solve_model(&factors, &unit, None, &mut sweep, d);
+                for &(v, _) in terms {
+                    unit[v] = 0.0;
+                }
+            }
             let mut schur = DMatrix::<f64>::zeros(m, m);
             for (i, (terms, _)) in self.equalities.iter().enumerate() {
                 for (j, d) in bordered.iter().enumerate() {
@@ -647,95 +688,93 @@ impl Structure {
                 schur[(i, i)] -= 1e-12 * (1.0 + largest);
             }
             let schur = schur.lu();
-            let minus_model: Vec<f64> = model.iter().map(|v| -v).collect();
-            // The direction for complementarity targets `t` (per side).
-            let direct = |t_lo: &[f64], t_hi: &[f64]| -> Option<(Direction, Vec<f64>)> {
-                let mut rz: Vec<f64> = dual.iter().map(|v| -v).collect();
-                for &v in &bounded {
-                    let (sl, sh) = slacks(&z, v);
-                    if self.lo[v].is_finite() {
-                        rz[v] += t_lo[v] / sl - w_lo[v];
+            for (minus, v) in minus_model.iter_mut().zip(&model) {
+                *minus = -v;
+            }
+            // The direction for complementarity targets `t` (per side;
+            // zero when `None`), into `d`, and the equalities' multipliers'.
+            let mut direct =
+                |t: Option<(&[f64], &[f64])>, d: &mut Direction, dmu: &mut [f64]| -> Option<()> {
+                    for (r, v) in rz.iter_mut().zip(&dual) {
+                        *r = -v;
                     }
-                    if self.hi[v].is_finite() {
-                        rz[v] -= t_hi[v] / sh - w_hi[v];
+                    for &v in &lower {
+                        let target = t.map_or(0.0, |t| t.0[v]);
+                        rz[v] += target / sl[v] - w_lo[v];
                     }
-                }
-                let mut d = self.solve_model(&factors, &rz, &minus_model);
-                if m > 0 {
-                    let rhs = DVector::from_iterator(
-                        m,
-                        self.equalities
-                            .iter()
-                            .zip(&equal)
-                            .map(|((terms, _), e)| -e - apply(terms, &d.z)),
-                    );
-                    let dmu = schur.solve(&rhs)?;
-                    for (j, b) in bordered.iter().enumerate() {
-                        for (v, bz) in d.z.iter_mut().zip(&b.z) {
-                            *v += dmu[j] * bz;
+                    for &v in &upper {
+                        let target = t.map_or(0.0, |t| t.1[v]);
+                        rz[v] -= target / sh[v] - w_hi[v];
+                    }
+                    self.solve_model(&factors, &rz, Some(&minus_model), &mut sweep, d);
+                    if m > 0 {
+                        let rhs = DVector::from_iterator(
+                            m,
+                            self.equalities
+                                .iter()
+                                .zip(&equal)
+                                .map(|((terms, _), e)| -e - apply(terms, &d.z)),
+                        );
+                        let solved = schur.solve(&rhs)?;
+                        for ((y, b), &s) in dmu.iter_mut().zip(&bordered).zip(solved.iter()) {
+                            *y = s;
+                            for (v, bz) in d.z.iter_mut().zip(&b.z) {
+                                *v += s * bz;
+                            }
+                            for (v, bl) in d.lambda.iter_mut().zip(&b.lambda) {
+                                *v += s * bl;
+                            }
                         }
-                        for (v, bl) in d.lambda.iter_mut().zip(&b.lambda) {
-                            *v += dmu[j] * bl;
-                        }
                     }
-                    Some((d, dmu.iter().copied().collect()))
-                } else {
-                    Some((d, Vec::new()))
-                }
-            };
+                    Some(())
+                };
             // The bounds' multipliers' directions, given the variables'.
             let bound_directions =
-                |d: &[f64], t_lo: &[f64], t_hi: &[f64]| -> (Vec<f64>, Vec<f64>) {
-                    let mut dl = vec![0.0; vars];
-                    let mut dh = vec![0.0; vars];
-                    for &v in &bounded {
-                        let (sl, sh) = slacks(&z, v);
-                        if self.lo[v].is_finite() {
-                            dl[v] = (t_lo[v] - sl * w_lo[v] - w_lo[v] * d[v]) / sl;
-                        }
-                        if self.hi[v].is_finite() {
-                            dh[v] = (t_hi[v] - sh * w_hi[v] + w_hi[v] * d[v]) / sh;
-                        }
+                |d: &[f64], t: Option<(&[f64], &[f64])>, dl: &mut [f64], dh: &mut [f64]| {
+                    for &v in &lower {
+                        let target = t.map_or(0.0, |t| t.0[v]);
+                        dl[v] = (target - sl[v] * w_lo[v] - w_lo[v] * d[v]) / sl[v];
                     }
-                    (dl, dh)
+                    for &v in &upper {
+                        let target = t.map_or(0.0, |t| t.1[v]);
+                        dh[v] = (target - sh[v] * w_hi[v] + w_hi[v] * d[v]) / sh[v];
+                    }
                 };
             // The longest step in [0, 1] keeping slacks and multipliers positive.
             let longest = |d: &[f64], dl: &[f64], dh: &[f64]| -> f64 {
                 let mut alpha = 1.0f64;
-                for &v in &bounded {
-                    let (sl, sh) = slacks(&z, v);
-                    if self.lo[v].is_finite() {
-                        if d[v] < 0.0 {
-                            alpha = alpha.min(-sl / d[v]);
-                        }
-                        if dl[v] < 0.0 {
-                            alpha = alpha.min(-w_lo[v] / dl[v]);
-                        }
+                for &v in &lower {
+                    if d[v] < 0.0 {
+                        alpha = alpha.min(-sl[v] / d[v]);
                     }
-                    if self.hi[v].is_finite() {
-                        if d[v] > 0.0 {
-                            alpha = alpha.min(sh / d[v]);
-                        }
-                        if dh[v] < 0.0 {
-                            alpha = alpha.min(-w_hi[v] / dh[v]);
-                        }
+                    if dl[v] < 0.0 {
+                        alpha = alpha.min(-w_lo[v] / dl[v]);
+                    }
+                }
+                for &v in &upper {
+                    if d[v] > 0.0 {
+                        alpha = alpha.min(sh[v] / d[v]);
+                    }
+                    if dh[v] < 0.0 {
+                        alpha = alpha.min(-w_hi[v] / dh[v]);
                     }
                 }
                 alpha
             };
-            let (affine, _) = direct(&zero, &zero)?;
-            let (al, ah) = bound_directions(&affine.z, &zero, &zero);
+            direct(None, &mut affine, &mut dmu)?;
+            bound_directions(&affine.z, None, &mut al, &mut ah);
             let alpha = longest(&affine.z, &al, &ah);
             let affine_gap = complementarity(alpha, &affine.z, &al, &ah);
             let sigma = (affine_gap / gap).clamp(0.0, 1.0).powi(3);
-            let mut t_lo = vec![0.0; vars];
-            let mut t_hi = vec![0.0; vars];
-            for &v in &bounded {
+            for &v in &lower {
                 t_lo[v] = sigma * gap - affine.z[v] * al[v];
+            }
+            for &v in &upper {
                 t_hi[v] = sigma * gap + affine.z[v] * ah[v];
             }
-            let (step, dmu) = direct(&t_lo, &t_hi)?;
-            let (dl, dh) = bound_directions(&step.z, &t_lo, &t_hi);
+            let targets = Some((&t_lo[..], &t_hi[..]));
+            direct(targets, &mut step, &mut dmu)?;
+            bound_directions(&step.z, targets, &mut dl, &mut dh);
             let alpha = (STEP_SHARE * longest(&step.z, &dl, &dh)).min(1.0);
             // Jammed against its bounds (an infeasible program the
             // certificate has not caught): no step will free it.
@@ -764,9 +803,10 @@ mod tests {
     use crate::control::{discretize, Model};
     use proptest::prelude::*;
 
-    /// A random program: blocks of 1 to 3 steps, position bounds around a
-    /// random motion under inputs in U (some fixed to it, as on a face),
-    /// derivatives bounded or not, the cycle closed at a random block end.
+    /// A random program of an order in `orders`: blocks of 1 to 3 steps,
+    /// position bounds around a random motion under inputs in U (some
+    /// fixed to it, as on a face), derivatives bounded or not, the cycle
+    /// closed at a random block end.
     #[derive(Debug, Clone)]
     struct Case {
         order: usize,
@@ -780,8 +820,8 @@ mod tests {
         cycle_first: usize,
     }
 
-    fn case() -> impl Strategy<Value = Case> {
-        (1usize..=3, any::<bool>(), 4usize..30).prop_flat_map(|(order, zoh, n)| {
+    fn case(orders: std::ops::RangeInclusive<usize>) -> impl Strategy<Value = Case> {
+        (orders, any::<bool>(), 4usize..30).prop_flat_map(|(order, zoh, n)| {
             (
                 Just(order),
                 Just(zoh),
@@ -883,58 +923,111 @@ mod tests {
         }
     }
 
+    /// Which orders a case is of: at orders 4 to 6 the method often ends
+    /// undecided (its iterations run out) where Clarabel solves the
+    /// program; it must never prove such a program infeasible.
+    #[derive(Clone, Copy)]
+    enum Orders {
+        Low,
+        High,
+    }
+
+    /// Against Clarabel at full accuracy, the oracle: where Clarabel
+    /// solves the program with its bounds moved in by 1e-4, the
+    /// structured method solves it (at `Orders::High`, does not prove it
+    /// infeasible), and where Clarabel finds it
+    /// infeasible with them moved out by 1e-4, so does the structured
+    /// method. Whatever it solves holds: inputs in U, positions within
+    /// their bounds and the cycle closed (to 1e-6, simulated here), and
+    /// its energy is that of Clarabel's optimum (to 1e-3 of it, plus the
+    /// two methods' duality gaps).
+    fn agrees_with_clarabel(case: Case, orders: Orders) -> Result<(), TestCaseError> {
+        let maps = maps(&case);
+        let mut bounds = vec![f64::INFINITY; case.order];
+        if let (Some(b), true) = (case.state_bound, case.order >= 3) {
+            bounds[2] = b;
+        }
+        let full = AxisSolver::Clarabel;
+        let inside = program(&case, &maps, &bounds, -1e-4, full).solve();
+        let outside = program(&case, &maps, &bounds, 1e-4, full).solve();
+        let exact = program(&case, &maps, &bounds, 0.0, full).solve();
+        let mine = program(&case, &maps, &bounds, 0.0, AxisSolver::Structured);
+        let solved = mine.solve();
+        if inside.is_some() {
+            match orders {
+                Orders::Low => {
+                    prop_assert!(solved.is_some(), "Clarabel solves it with room to spare")
+                }
+                Orders::High => prop_assert!(
+                    !matches!(mine.structured(), Some(Outcome::Infeasible)),
+                    "proven infeasible, though Clarabel solves it with room to spare"
+                ),
+            }
+        }
+        if outside.is_none() {
+            prop_assert!(
+                solved.is_none(),
+                "Clarabel finds it infeasible with room to spare"
+            );
+        }
+        if let Some(u) = solved {
+            prop_assert!(u.iter().all(|v| v.abs() <= U + 1e-9));
+            let x = states(&maps, &case.lengths, &case.x0, &u);
+            for (k, xk) in x.iter().enumerate() {
+                prop_assert!(
+                    mine.lo[k] - 1e-6 <= xk[0] && xk[0] <= mine.hi[k] + 1e-6,
+                    "sample {k}"
+                );
+                for (i, b) in bounds.iter().enumerate() {
+                    prop_assert!(xk[i].abs() <= b + 1e-6);
+                }
+            }
+            let first = match case.cycle_first {
+                0 => DVector::from_column_slice(&case.x0),
+                p => x[p - 1].clone(),
+            };
+            prop_assert!((&x[x.len() - 1] - first).amax() <= 1e-6, "the cycle closes");
+            if let Some(theirs) = exact {
+                // The objective is ENERGY / 2 times the energy. Clarabel's
+                // is within 1e-8 of its optimum (its absolute gap): 2e-6
+                // of energy here. This method stops at a mean
+                // complementarity of GAP_TOLERANCE over its bounds' sides,
+                // and the duality gap, their sum, bounds how far its
+                // objective is above the optimum.
+                let energy = |u: &[f64]| u.iter().map(|v| v * v).sum::<f64>();
+                let (e, t) = (energy(&u), energy(&theirs));
+                let n = case.lengths.len();
+                let free = mine.lo.iter().zip(&mine.hi).filter(|(l, h)| l < h).count();
+                let state_sides = bounds.iter().filter(|b| b.is_finite()).count() * n;
+                let sides = (2 * (n + free + state_sides)) as f64;
+                let gap = 2.0 / ENERGY * sides * GAP_TOLERANCE;
+                prop_assert!(
+                    (e - t).abs() <= 1e-3 * t + 4e-6 + gap,
+                    "energy {e} against {t}"
+                );
+            }
+        }
+        Ok(())
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(400))]
 
-        /// Against Clarabel at full accuracy, the oracle: where Clarabel
-        /// solves the program with its bounds moved in by 1e-4, the
-        /// structured method solves it, and where Clarabel finds it
-        /// infeasible with them moved out by 1e-4, so does the structured
-        /// method. Whatever it solves holds: inputs in U, positions within
-        /// their bounds and the cycle closed (to 1e-6, simulated here), and
-        /// its energy is that of Clarabel's optimum (to 1e-3 of it, plus
-        /// Clarabel's own tolerance).
+        /// Orders 1 to 3, those of the benchmark's instances (the seeds in
+        /// proptest-regressions are of this strategy).
         #[test]
-        fn the_structured_method_agrees_with_clarabel(case in case()) {
-            let maps = maps(&case);
-            let mut bounds = vec![f64::INFINITY; case.order];
-            if let (Some(b), true) = (case.state_bound, case.order >= 3) {
-                bounds[2] = b;
-            }
-            let full = AxisSolver::Clarabel;
-            let inside = program(&case, &maps, &bounds, -1e-4, full).solve();
-            let outside = program(&case, &maps, &bounds, 1e-4, full).solve();
-            let exact = program(&case, &maps, &bounds, 0.0, full).solve();
-            let mine = program(&case, &maps, &bounds, 0.0, AxisSolver::Structured);
-            let solved = mine.solve();
-            if inside.is_some() {
-                prop_assert!(solved.is_some(), "Clarabel solves it with room to spare");
-            }
-            if outside.is_none() {
-                prop_assert!(solved.is_none(), "Clarabel finds it infeasible with room to spare");
-            }
-            if let Some(u) = solved {
-                prop_assert!(u.iter().all(|v| v.abs() <= U + 1e-9));
-                let x = states(&maps, &case.lengths, &case.x0, &u);
-                for (k, xk) in x.iter().enumerate() {
-                    prop_assert!(mine.lo[k] - 1e-6 <= xk[0] && xk[0] <= mine.hi[k] + 1e-6, "sample {k}");
-                    for (i, b) in bounds.iter().enumerate() {
-                        prop_assert!(xk[i].abs() <= b + 1e-6);
-                    }
-                }
-                let first = match case.cycle_first {
-                    0 => DVector::from_column_slice(&case.x0),
-                    p => x[p - 1].clone(),
-                };
-                prop_assert!((&x[x.len() - 1] - first).amax() <= 1e-6, "the cycle closes");
-                if let Some(theirs) = exact {
-                    // Clarabel's objective, ENERGY / 2 times this, is within
-                    // 1e-8 of its optimum (its absolute gap): 2e-6 here.
-                    let energy = |u: &[f64]| u.iter().map(|v| v * v).sum::<f64>();
-                    let (e, t) = (energy(&u), energy(&theirs));
-                    prop_assert!((e - t).abs() <= 1e-3 * t + 4e-6, "energy {e} against {t}");
-                }
-            }
+        fn the_structured_method_agrees_with_clarabel(case in case(1..=3)) {
+            agrees_with_clarabel(case, Orders::Low)?;
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+
+        /// Orders 4 to 6, the rest the method is laid out for.
+        #[test]
+        fn the_structured_method_agrees_with_clarabel_at_higher_orders(case in case(4..=6)) {
+            agrees_with_clarabel(case, Orders::High)?;
         }
     }
 }
