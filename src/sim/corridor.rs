@@ -990,8 +990,16 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
         Blocking::halved,
     )
     .collect();
+    // Each assignment that solves, kept so that the one found is not
+    // solved again.
+    let solutions = std::cell::RefCell::new(std::collections::HashMap::new());
     let solve = |counts: &[usize], level: usize| {
-        solve_all(stages, cycle_start, counts, &blockings[level], chain)
+        let solved = solve_all(stages, cycle_start, counts, &blockings[level], chain)?;
+        let usage = solved.usage.clone();
+        solutions
+            .borrow_mut()
+            .insert((counts.to_vec(), level), solved);
+        Some(usage)
     };
     let worth =
         std::time::Duration::from_secs_f64((chain.budget_share * planned).clamp(0.0, MAX_BUDGET));
@@ -1020,7 +1028,7 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
         ]],
         _ => vec![vec![spared(&whole, None)], vec![per_leg_spared]],
     };
-    let feasible = |c: &[usize], level: usize| solve(c, level).map(|s| s.usage);
+    let feasible = |c: &[usize], level: usize| solve(c, level);
     let late_bisection = match chain.order {
         _ if !seeded && late_stages_left_spare(corridor, chain.order) => 0,
         ..=LATE_BISECTION_MAX_ORDER => LATE_BISECTION_STEPS,
@@ -1050,12 +1058,19 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
         if found.as_ref().is_none_or(|f| steps(&counts) < steps(f)) {
             found = Some(counts);
         }
+        // Only the motion found so far may be the one kept.
+        solutions
+            .borrow_mut()
+            .retain(|key, _| Some(key) == found.as_ref());
     }
     let (steps, level) = found?;
-    solve(&steps, level).map(|s| Found {
-        prefix: s.prefix,
-        cycle: s.cycle,
-        steps,
+    let key = (steps, level);
+    let solved = solutions.borrow_mut().remove(&key)?;
+    let (prefix, cycle) = solved.references(chain);
+    Some(Found {
+        prefix,
+        cycle,
+        steps: key.0,
         held: held_samples(stages, chain),
     })
 }
@@ -1740,7 +1755,7 @@ fn held_samples(stages: &[Stage], chain: &Chain) -> usize {
 }
 
 /// Solves every axis for one assignment (`counts`: steps per stage after
-/// the start's); the references, sample by sample, when all solve.
+/// the start's); the blocks' inputs, when all solve.
 fn solve_all(
     stages: &[Stage],
     cycle_start: usize,
@@ -1764,7 +1779,6 @@ fn solve_all(
         let (a, b) = &maps[m - 1];
         maps.push((&A * a, &A * b + &B));
     }
-    let steps: usize = blocks.iter().map(|b| b.1).sum();
     let maps: Vec<(&DMatrix<f64>, &DVector<f64>)> = blocks
         .iter()
         .map(|&(_, m)| (&maps[m].0, &maps[m].1))
@@ -1804,50 +1818,73 @@ fn solve_all(
     };
     // Per stage after the start's, the largest share of the input bound its
     // blocks use on any axis.
-    let mut inputs = vec![vec![0.0; d]; steps];
     let mut usage = vec![0.0f64; counts.len()];
-    for (j, u) in per_axis.into_iter().enumerate() {
+    for (j, u) in per_axis.iter().enumerate() {
         let (lo, hi) = (chain.input.lo[j], chain.input.hi[j]);
-        let mut at = 0;
-        for (v, &(stage, m)) in u.into_iter().zip(&blocks) {
+        for (&v, &(stage, _)) in u.iter().zip(&blocks) {
             let v = v.clamp(lo, hi);
-            for step in &mut inputs[at..at + m] {
-                step[j] = v;
-            }
             let bound = if v < 0.0 { -lo } else { hi };
             if stage > 0 && bound > 0.0 {
                 usage[stage - 1] = usage[stage - 1].max(v.abs() / bound);
             }
-            at += m;
         }
     }
     let split: usize = blocks[..cycle_first].iter().map(|b| b.1).sum();
-    // The program closes the cycle only to its tolerance: the least-norm
-    // change of the cycle's inputs that closes it exactly (to rounding).
-    let mut states = close_cycle(&mut inputs, split, chain, &A, &B);
-    states.pop();
-    let prefix = Reference {
-        states: states[..split].to_vec(),
-        inputs: inputs[..split].to_vec(),
-    };
-    let cycle = Reference {
-        states: states[split..].to_vec(),
-        inputs: inputs[split..].to_vec(),
-    };
     Some(Solved {
-        prefix,
-        cycle,
+        blocks,
+        per_axis,
+        split,
         usage,
     })
 }
 
-/// A motion the program found through the stages.
+/// A motion the programs found through the stages, block by block: a
+/// search tries many, so the samples are made only for the one it keeps
+/// (making them for every try took a third of the search's time).
 struct Solved {
-    prefix: Reference,
-    cycle: Reference,
+    /// Per block, its stage and length in steps.
+    blocks: Vec<(usize, usize)>,
+    /// Per axis, the input of each block.
+    per_axis: Vec<Vec<f64>>,
+    /// The samples before the cycle's first.
+    split: usize,
     /// Per stage after the start's, the largest share of U its inputs use:
     /// a stage far inside it has time to spare.
     usage: Vec<f64>,
+}
+
+impl Solved {
+    /// The prefix's and the cycle's references, sample by sample.
+    fn references(&self, chain: &Chain) -> (Reference, Reference) {
+        let d = chain.input.dims();
+        let steps: usize = self.blocks.iter().map(|b| b.1).sum();
+        let mut inputs = vec![vec![0.0; d]; steps];
+        for (j, u) in self.per_axis.iter().enumerate() {
+            let (lo, hi) = (chain.input.lo[j], chain.input.hi[j]);
+            let mut at = 0;
+            for (&v, &(_, m)) in u.iter().zip(&self.blocks) {
+                for step in &mut inputs[at..at + m] {
+                    step[j] = v.clamp(lo, hi);
+                }
+                at += m;
+            }
+        }
+        let (A, B) = discretize(chain.order, chain.dt, chain.model);
+        // The program closes the cycle only to its tolerance: the least-norm
+        // change of the cycle's inputs that closes it exactly (to rounding).
+        let split = self.split;
+        let mut states = close_cycle(&mut inputs, split, chain, &A, &B);
+        states.pop();
+        let prefix = Reference {
+            states: states[..split].to_vec(),
+            inputs: inputs[..split].to_vec(),
+        };
+        let cycle = Reference {
+            states: states[split..].to_vec(),
+            inputs: inputs[split..].to_vec(),
+        };
+        (prefix, cycle)
+    }
 }
 
 /// The states from `init` under `inputs`: the state before each input, then
