@@ -966,9 +966,14 @@ const MOVING_SEARCH_SLACK: f64 = 0.2;
 
 /// The share of the budget the search made while the chain is held gets
 /// when another is made while it moves (orders 2 to 6). With the whole
-/// budget, first cycles within 0.6% of these (two comparisons over the 120
-/// runs above) for holds 0.13 s longer; with a quarter, 0.9% later ones.
-const HELD_BUDGET_SHARE: f64 = 0.5;
+/// budget, first cycles within 0.6% of those at half (two comparisons over
+/// the 120 runs above) for holds 0.13 s longer. Once the structured method
+/// and the search ran about twice as fast, half held the chains longer than
+/// it gained: over the 208 fresh instances (two runs each), 0.2, 0.3 and
+/// 0.5 of it held them 0.09, 0.10 and 0.14 s on average for first cycles of
+/// orders 2 and 3 within 0.4% of each other, and 0.125 made them 1 to 2%
+/// later.
+const HELD_BUDGET_SHARE: f64 = 0.25;
 
 /// How many times the search budget the cycle's own search gets where the
 /// first search leaves the late stages their time to spare (see
