@@ -993,7 +993,7 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
     // Each assignment that solves, kept so that the one found is not
     // solved again.
     let solutions = std::cell::RefCell::new(std::collections::HashMap::new());
-    let solve = |counts: &[usize], level: usize| {
+    let feasible = |counts: &[usize], level: usize| {
         let solved = solve_all(stages, cycle_start, counts, &blockings[level], chain)?;
         let usage = solved.usage.clone();
         solutions
@@ -1028,7 +1028,6 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
         ]],
         _ => vec![vec![spared(&whole, None)], vec![per_leg_spared]],
     };
-    let feasible = |c: &[usize], level: usize| solve(c, level);
     let late_bisection = match chain.order {
         _ if !seeded && late_stages_left_spare(corridor, chain.order) => 0,
         ..=LATE_BISECTION_MAX_ORDER => LATE_BISECTION_STEPS,
