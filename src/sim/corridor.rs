@@ -2391,18 +2391,12 @@ mod tests {
         );
         let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
         let chain = double_integrator(&init, &input, 0.02);
-        let Found { prefix, cycle, .. } = corridor_reference(&grown, &chain).expect("a motion");
-        let arrival = prefix
-            .states
-            .iter()
-            .chain(&cycle.states)
-            .position(|x| goal.contains(&x[..2]))
-            .expect("the goal is visited");
+        let found = corridor_reference(&grown, &chain).expect("a motion");
         // Stopping at the goal's near face takes 2 sqrt(4 / 0.95) = 4.10 s;
         // with room to brake beyond it the run gets there sooner.
-        let seconds = arrival as f64 * chain.dt;
+        let seconds = first_sample_in(&found, &goal) as f64 * chain.dt;
         assert!(seconds < 3.8, "first visit at {seconds} s");
-        assert!(cycle.states.iter().any(|x| goal.contains(&x[..2])));
+        assert!(found.cycle.states.iter().any(|x| goal.contains(&x[..2])));
     }
 
     #[test]
@@ -2422,11 +2416,6 @@ mod tests {
         assert_eq!(alone.all_visited, alone.cycle_start, "{alone:?}");
     }
 
-    /// A top strip [-10, 10] x [9, 10] turning down a right column
-    /// [9, 10] x [-10, 10] to the goal [9, 10] x [-10, -9], again and
-    /// again; the obstacles [-10, 9] x [-10, 5] and [-10, 6] x [5, 9] leave
-    /// the pocket [6, 9] x [5, 9] by the corner. The stages as `dropping`
-    /// says, and the free space.
     /// The stages grown into `free` through `corridor`, margin 1e-3 and no
     /// clearance asked for, every crossing reading nothing new.
     fn free_stages(
@@ -2446,19 +2435,29 @@ mod tests {
         )
     }
 
+    /// The first sample of `found` in `goal` (a 2-D box).
+    fn first_sample_in(found: &Found, goal: &BoxRegion) -> usize {
+        found
+            .prefix
+            .states
+            .iter()
+            .chain(&found.cycle.states)
+            .position(|x| goal.contains(&x[..2]))
+            .expect("the goal is visited")
+    }
+
     /// When the motion `chain` finds through `stages` first samples `goal`
     /// (a 2-D box), in seconds.
     fn arrival_at(stages: &Stages, chain: &Chain, goal: &BoxRegion) -> f64 {
-        let Found { prefix, cycle, .. } = corridor_reference(stages, chain).expect("a motion");
-        let k = prefix
-            .states
-            .iter()
-            .chain(&cycle.states)
-            .position(|x| goal.contains(&x[..2]))
-            .expect("the goal is visited");
-        k as f64 * chain.dt
+        let found = corridor_reference(stages, chain).expect("a motion");
+        first_sample_in(&found, goal) as f64 * chain.dt
     }
 
+    /// A top strip [-10, 10] x [9, 10] turning down a right column
+    /// [9, 10] x [-10, 10] to the goal [9, 10] x [-10, -9], again and
+    /// again; the obstacles [-10, 9] x [-10, 5] and [-10, 6] x [5, 9] leave
+    /// the pocket [6, 9] x [5, 9] by the corner. The stages as `dropping`
+    /// says, and the free space.
     fn corner_world(dropping: Dropping) -> (Stages, FreeSpace) {
         let mut free = free_space(&[(vec![-10, -10], vec![19, 15]), (vec![-10, 5], vec![16, 4])]);
         free.regions.push(boxed(&[9.0, -10.0], &[10.0, -9.0]));
@@ -2790,8 +2789,8 @@ mod tests {
         ];
         let (input, init) = (boxed(&[-0.95, -0.95], &[0.95, 0.95]), [0.0; 4]);
         let chain = double_integrator(&init, &input, 0.05);
-        let Found { prefix, cycle, .. } =
-            corridor_reference(&unvisited(stages, 2), &chain).expect("a motion");
+        let found = corridor_reference(&unvisited(stages, 2), &chain).expect("a motion");
+        let (prefix, cycle) = (&found.prefix, &found.cycle);
         let states: Vec<&Vec<f64>> = prefix.states.iter().chain(&cycle.states).collect();
         assert!(states.iter().all(|x| square.contains(&x[..2])));
         assert!(prefix
@@ -2811,12 +2810,7 @@ mod tests {
         }
         // Faster than stopping: a rest-to-rest move to x = 4 alone takes
         // 2 sqrt(4 / 0.95) s.
-        let reached = prefix
-            .states
-            .iter()
-            .chain(&cycle.states)
-            .position(|x| goal.contains(&x[..2]))
-            .unwrap();
+        let reached = first_sample_in(&found, &goal);
         assert!(
             (reached as f64) * 0.05 < 2.0 * (4.0f64 / 0.95).sqrt(),
             "{reached}"
