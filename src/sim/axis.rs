@@ -16,6 +16,7 @@
 use crate::sparse::{csc, solve};
 use clarabel::solver::SupportedConeT;
 use nalgebra::{DMatrix, DVector};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Clarabel's iterations per program.
 const CLARABEL_ITERATIONS: u32 = 60;
@@ -46,6 +47,9 @@ pub(super) struct AxisProgram<'a> {
     /// `P`: the block end the last one equals, 0 for the start.
     pub cycle_first: usize,
     pub solver: AxisSolver,
+    /// Set once another axis of the same assignment has found no motion:
+    /// this axis's answer is then unused, and the structured method stops.
+    pub abandon: Option<&'a AtomicBool>,
 }
 
 /// The input energy's weight.
@@ -71,7 +75,7 @@ impl AxisProgram<'_> {
     fn structured(&self) -> Option<Outcome> {
         const _: () = assert!(super::STRUCTURED_MAX_ORDER <= 6, "laid out up to order 6");
         fn by<const R: usize>(program: &AxisProgram) -> Option<Outcome> {
-            Structure::<R>::of(program).map(|s| s.solve())
+            Structure::<R>::of(program).map(|s| s.solve(program.abandon))
         }
         match self.x0.len() {
             1 => by::<1>(self),
@@ -537,13 +541,13 @@ impl<const R: usize> Structure<R> {
 
     /// The primal-dual interior-point method (Mehrotra's predictor and
     /// corrector, from the bounds' middles).
-    fn solve(&self) -> Outcome {
-        self.iterate().unwrap_or(Outcome::Undecided)
+    fn solve(&self, abandon: Option<&AtomicBool>) -> Outcome {
+        self.iterate(abandon).unwrap_or(Outcome::Undecided)
     }
 
     /// The iterations of [`Structure::solve`]; `None` on a numerical
     /// failure. Every vector is allocated once, before the first.
-    fn iterate(&self) -> Option<Outcome> {
+    fn iterate(&self, abandon: Option<&AtomicBool>) -> Option<Outcome> {
         let (n, vars, m) = (self.n, self.lo.len(), self.equalities.len());
         // The bounded sides: variables with a lower bound, with an upper.
         let lower: Vec<usize> = (0..vars).filter(|&v| self.lo[v].is_finite()).collect();
@@ -604,6 +608,9 @@ impl<const R: usize> Structure<R> {
         let (mut t_lo, mut t_hi) = (vec![0.0; vars], vec![0.0; vars]);
         let mut dmu = vec![0.0; m];
         for _ in 0..MAX_ITERATIONS {
+            if abandon.is_some_and(|a| a.load(Ordering::Relaxed)) {
+                return Some(Outcome::Undecided);
+            }
             self.model_residual(&z, &mut model);
             for (e, (terms, rhs)) in equal.iter_mut().zip(&self.equalities) {
                 *e = apply(terms, &z) - rhs;
@@ -920,28 +927,19 @@ mod tests {
             state_bounds: bounds,
             cycle_first: case.cycle_first,
             solver,
+            abandon: None,
         }
-    }
-
-    /// Which orders a case is of: at orders 4 to 6 the method often ends
-    /// undecided (its iterations run out) where Clarabel solves the
-    /// program; it must never prove such a program infeasible.
-    #[derive(Clone, Copy)]
-    enum Orders {
-        Low,
-        High,
     }
 
     /// Against Clarabel at full accuracy, the oracle: where Clarabel
     /// solves the program with its bounds moved in by 1e-4, the
-    /// structured method solves it (at `Orders::High`, does not prove it
-    /// infeasible), and where Clarabel finds it
+    /// structured method solves it, and where Clarabel finds it
     /// infeasible with them moved out by 1e-4, so does the structured
     /// method. Whatever it solves holds: inputs in U, positions within
     /// their bounds and the cycle closed (to 1e-6, simulated here), and
     /// its energy is that of Clarabel's optimum (to 1e-3 of it, plus the
     /// two methods' duality gaps).
-    fn agrees_with_clarabel(case: Case, orders: Orders) -> Result<(), TestCaseError> {
+    fn agrees_with_clarabel(case: Case) -> Result<(), TestCaseError> {
         let maps = maps(&case);
         let mut bounds = vec![f64::INFINITY; case.order];
         if let (Some(b), true) = (case.state_bound, case.order >= 3) {
@@ -954,15 +952,7 @@ mod tests {
         let mine = program(&case, &maps, &bounds, 0.0, AxisSolver::Structured);
         let solved = mine.solve();
         if inside.is_some() {
-            match orders {
-                Orders::Low => {
-                    prop_assert!(solved.is_some(), "Clarabel solves it with room to spare")
-                }
-                Orders::High => prop_assert!(
-                    !matches!(mine.structured(), Some(Outcome::Infeasible)),
-                    "proven infeasible, though Clarabel solves it with room to spare"
-                ),
-            }
+            prop_assert!(solved.is_some(), "Clarabel solves it with room to spare");
         }
         if outside.is_none() {
             prop_assert!(
@@ -1017,7 +1007,35 @@ mod tests {
         /// proptest-regressions are of this strategy).
         #[test]
         fn the_structured_method_agrees_with_clarabel(case in case(1..=3)) {
-            agrees_with_clarabel(case, Orders::Low)?;
+            agrees_with_clarabel(case)?;
+        }
+    }
+
+    /// A solve abandoned (another axis found no motion) gives no inputs,
+    /// even for a program that has some; not abandoned, it solves.
+    #[test]
+    fn an_abandoned_solve_gives_no_inputs() {
+        let n = 10;
+        let case = Case {
+            order: 2,
+            zoh: true,
+            lengths: vec![1; n],
+            inputs: vec![0.0; n],
+            widths: vec![0.2; n],
+            fixed: vec![false; n],
+            x0: vec![0.0; 2],
+            state_bound: None,
+            cycle_first: 0,
+        };
+        let maps = maps(&case);
+        let bounds = [f64::INFINITY; 2];
+        for (set, solves) in [(false, true), (true, false)] {
+            let abandon = AtomicBool::new(set);
+            let program = AxisProgram {
+                abandon: Some(&abandon),
+                ..program(&case, &maps, &bounds, 0.0, AxisSolver::Structured)
+            };
+            assert_eq!(program.solve().is_some(), solves, "abandoned: {set}");
         }
     }
 
@@ -1027,7 +1045,7 @@ mod tests {
         /// Orders 4 to 6, the rest the method is laid out for.
         #[test]
         fn the_structured_method_agrees_with_clarabel_at_higher_orders(case in case(4..=6)) {
-            agrees_with_clarabel(case, Orders::High)?;
+            agrees_with_clarabel(case)?;
         }
     }
 }

@@ -22,6 +22,7 @@
 
 use super::axis::{AxisProgram, AxisSolver};
 use nalgebra::{DMatrix, DVector};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::{Reference, SearchBudget};
 use crate::abstraction::Cell;
@@ -1782,9 +1783,12 @@ fn solve_all(
         .iter()
         .map(|&(_, m)| (&maps[m].0, &maps[m].1))
         .collect();
+    // Once one axis finds no motion the assignment has none: the others
+    // stop (an infeasible assignment is often infeasible on one axis).
+    let abandon = AtomicBool::new(false);
     let solve_axis = |j: usize| {
         let x0: Vec<f64> = (0..r).map(|i| chain.init[i * d + j]).collect();
-        AxisProgram {
+        let inputs = AxisProgram {
             maps: maps.clone(),
             x0: &x0,
             lo: bounds.iter().map(|b| b.lo[j]).collect(),
@@ -1798,16 +1802,23 @@ fn solve_all(
             } else {
                 AxisSolver::Clarabel
             },
+            abandon: Some(&abandon),
         }
-        .solve()
+        .solve();
+        if inputs.is_none() {
+            abandon.store(true, Ordering::Relaxed);
+        }
+        inputs
     };
     // The axes are independent programs: solved side by side, unless a pool
-    // of jobs (a campaign) already keeps the cores busy; then the first axis
-    // that finds no motion ends the assignment's solve.
+    // of jobs (a campaign) already keeps the cores busy; then they are
+    // solved in turn, and the first axis that finds no motion ends the
+    // assignment's solve.
     let per_axis: Vec<Vec<f64>> = if rayon::current_thread_index().is_some() {
         (0..d).map(solve_axis).collect::<Option<_>>()?
     } else {
         std::thread::scope(|scope| {
+            let solve_axis = &solve_axis;
             let others: Vec<_> = (1..d).map(|j| scope.spawn(move || solve_axis(j))).collect();
             let first = solve_axis(0);
             std::iter::once(first)
