@@ -959,9 +959,19 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
         None => shared_out(stages, cycle_start, &corners, bound, chain),
     };
     // The search's time is spent holding the chain at rest, so a long
-    // motion is worth more of it: up to a share of the motion's own time
-    // (without the spare).
-    let planned = whole.iter().sum::<f64>() * chain.dt;
+    // motion is worth more of it: up to a share of the time of the stages
+    // it shortens (without the spare). Where it leaves the late stages
+    // their time to spare, those are the early ones alone.
+    // (On the 65 fresh order-3 runs of mc-small and dense, two runs
+    // swapped: holds 0.117 -> 0.093 s on average, first cycles 0.997 as
+    // long by their geometric mean.)
+    let late_spare = !seeded && late_stages_left_spare(corridor, chain.order);
+    let shortened = if late_spare {
+        &whole[..late.min(whole.len())]
+    } else {
+        &whole[..]
+    };
+    let planned = shortened.iter().sum::<f64>() * chain.dt;
     // The late stages start with time to spare (to brake and turn after
     // arriving at speed), and are shortened only once the others are.
     let spared = |weights: &[f64], slack: Option<f64>| -> Vec<f64> {
@@ -1030,7 +1040,7 @@ fn search(corridor: &Stages, chain: &Chain, seed: Option<Vec<f64>>) -> Option<Fo
         _ => vec![vec![spared(&whole, None)], vec![per_leg_spared]],
     };
     let late_bisection = match chain.order {
-        _ if !seeded && late_stages_left_spare(corridor, chain.order) => 0,
+        _ if late_spare => 0,
         ..=LATE_BISECTION_MAX_ORDER => LATE_BISECTION_STEPS,
         _ => 0,
     };
