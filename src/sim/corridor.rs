@@ -768,8 +768,9 @@ pub(super) struct Chain<'a> {
     /// When to stop improving and keep the best motion found so far (or
     /// later, for a long motion: see `budget_share`).
     pub deadline: std::time::Instant,
-    /// The share of the motion's own time (at its first feasible scale) the
-    /// search may spend improving it, when that is later than `deadline`.
+    /// The share of the motion's own time (at its first feasible scale; of
+    /// the stages it shortens) the search may spend improving it, when that
+    /// is later than `deadline`.
     pub budget_share: f64,
 }
 
