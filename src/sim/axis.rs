@@ -1040,7 +1040,10 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(100))]
+        // At these orders about 1 case in 100 is feasible (a random motion
+        // seldom closes its cycle), so more cases are drawn: 1 000 take
+        // about 2 s.
+        #![proptest_config(ProptestConfig::with_cases(1000))]
 
         /// Orders 4 to 6, the rest the method is laid out for.
         #[test]
