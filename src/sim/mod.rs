@@ -494,12 +494,12 @@ pub struct CorridorMoving<'a> {
 
 /// Time a corridor search may spend improving a motion it has found: the
 /// larger of `floor` and `share` of the motion's own time (at its first
-/// feasible scale), at most a second.
+/// feasible scale, over the stages the search shortens), at most a second.
 #[derive(Clone, Copy, Debug)]
 pub struct SearchBudget {
     /// The least time, whatever the motion.
     pub floor: std::time::Duration,
-    /// The share of the motion's own time.
+    /// The share of the motion's own time (over the stages it shortens).
     pub share: f64,
 }
 
