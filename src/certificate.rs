@@ -48,6 +48,12 @@ pub struct Witness {
     /// when it sees every goal sooner. Not part of the evidence.
     #[serde(skip)]
     pub crossing_toward: Option<Box<Witness>>,
+    /// This lasso with its recurring visits in other orders, ranked best
+    /// by what stopping costs a chain of order two or three (see
+    /// `product::stopping`). Synthesis runs one when it sees every goal
+    /// sooner. Not part of the evidence.
+    #[serde(skip)]
+    pub reordered: Vec<Witness>,
 }
 
 impl Witness {
@@ -62,6 +68,7 @@ impl Witness {
             polyline: None,
             alternative: None,
             crossing_toward: None,
+            reordered: Vec::new(),
         }
     }
 

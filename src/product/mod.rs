@@ -12,6 +12,7 @@ mod full;
 mod reach;
 mod refine;
 mod route;
+mod stopping;
 
 use std::time::Instant;
 
@@ -346,6 +347,7 @@ fn decide_untimed(problem: &Problem, options: &DecideOptions) -> (Realizability,
                     1 => reach::TourMeasure::AsRun,
                     _ => reach::TourMeasure::ToNearest,
                 },
+                chain_order: problem.order,
             };
             reach::decide(&world, &task, options, may_stamp, &mut stats)
         }

@@ -6,6 +6,7 @@ use super::route::{
     clamped, leg, leg_length, nearest_neighbour, placed_exactly, shortest_open_path,
     touching_open_path, two_opt, Crossing, Station, EXACT_PATH_POINTS,
 };
+use super::stopping::{best_orders, Stops};
 use super::{DecideOptions, DecisionStats, ReachTask, Realizability, Refutation, Witness};
 use crate::abstraction::{
     decompose, uncovered_point, AbstractionError, Cell, CellComplex, DecomposeOptions, Mode,
@@ -20,6 +21,9 @@ pub(super) struct BoxWorld<'a> {
     pub start: &'a [f64],
     /// How the witness's tour is measured while it is ordered.
     pub tour: TourMeasure,
+    /// The chain's order, for ranking other orders of the visits by what
+    /// stopping costs it.
+    pub chain_order: usize,
 }
 
 /// How the legs of the witness's open path through its recurring visits
@@ -55,6 +59,7 @@ pub(super) fn decide(
         obstacles,
         start,
         tour,
+        chain_order,
     } = *world;
     // Positions by name: linear scans per goal are quadratic with 10^4 goals.
     let positions: std::collections::HashMap<&str, usize> = regions
@@ -153,6 +158,7 @@ pub(super) fn decide(
         start,
         start_cell,
         tour,
+        chain_order,
     };
     let mut witness = lasso(
         &ground,
@@ -256,7 +262,8 @@ enum Offer {
     /// None: it is itself one.
     Nothing,
     /// Itself with its legs crossing towards their visits, when that
-    /// differs (its caller makes the other alternative).
+    /// differs, and for a chain of order 2 or 3 in the orders ranked best
+    /// by what stopping costs it (its caller makes the other alternative).
     CrossingToward,
     /// That, and the order shortest by straight largest-axis distances,
     /// when it differs (see [`lasso`]).
@@ -756,6 +763,7 @@ struct Ground<'a> {
     start: &'a [f64],
     start_cell: usize,
     tour: TourMeasure,
+    chain_order: usize,
 }
 
 /// The lasso: start, the reach visits, then a short tour of the recurring
@@ -773,6 +781,7 @@ fn lasso(
         start,
         start_cell,
         tour: measure,
+        chain_order,
     } = *ground;
     // Reach visits by nearest neighbour, each at its place nearest the last.
     let mut reach: Vec<Station> = Vec::with_capacity(reach_places.len());
@@ -885,6 +894,7 @@ fn lasso(
         (_, tour, recur) = best.expect("one start at least");
     }
     let mut witness = join(ground, &reach, &recur, &tour, legs)?;
+    let mut offered = vec![tour.clone()];
     // The same order through the same places, its legs crossing towards
     // their visits.
     if offer != Offer::Nothing {
@@ -931,10 +941,41 @@ fn lasso(
         if let Some((_, order, placed)) = best.filter(|b| b.1 != tour) {
             let legs = Legs::new(Crossing::Nearest);
             witness.alternative = join(ground, &reach, &placed, &order, legs).map(Box::new);
+            offered.push(order);
         }
+    }
+    if offer != Offer::Nothing && STOPPING_ORDERS.contains(&chain_order) {
+        let (origin, visits) = (&last_reach, points(&recur));
+        let mut candidates = Vec::new();
+        for stops in [Stops::AtReversals, Stops::AtVisits] {
+            for order in best_orders(chain_order, stops, origin, &visits, STOPPING_RANKED) {
+                if offered.contains(&order) {
+                    continue;
+                }
+                let mut placed = recur.clone();
+                place_along(&order, origin, &recur_places, &mut placed);
+                candidates.extend(join(
+                    ground,
+                    &reach,
+                    &placed,
+                    &order,
+                    Legs::new(Crossing::Nearest),
+                ));
+                offered.push(order);
+            }
+        }
+        witness.reordered = candidates;
     }
     Some(witness)
 }
+
+/// The chain orders whose witnesses offer the orders ranked best by what
+/// stopping costs (see [`super::stopping`]): those they were measured at.
+const STOPPING_ORDERS: std::ops::RangeInclusive<usize> = 2..=3;
+
+/// How many of the best orders by each estimate of [`super::stopping`] a
+/// witness offers.
+const STOPPING_RANKED: usize = 2;
 
 /// The lasso from `start` through the reach visits, then around the
 /// recurring visits in the order of `tour`, its legs routed (`legs` holds
@@ -1068,6 +1109,7 @@ mod tests {
             obstacles: &obstacles,
             start: &[7.70893, 4.29788, 1.13726],
             tour: TourMeasure::AsRun,
+            chain_order: 1,
         };
         let task = ReachTask {
             recur: vec!["a".into(), "b".into()],
@@ -1123,6 +1165,7 @@ mod tests {
             obstacles: &obstacles,
             start: &start,
             tour: TourMeasure::AsRun,
+            chain_order: 1,
         };
         let task = ReachTask {
             recur: vec!["g".into()],
@@ -1173,6 +1216,7 @@ mod tests {
             obstacles: &obstacles,
             start: &[-9.55345, 5.37148],
             tour: TourMeasure::AsRun,
+            chain_order: 1,
         };
         let task = ReachTask {
             recur: regions.iter().map(|(n, _)| n.clone()).collect(),
@@ -1212,6 +1256,7 @@ mod tests {
             obstacles: &[],
             start: &start,
             tour: TourMeasure::AsRun,
+            chain_order: 1,
         };
         let witness = |recur: &[&str]| {
             let task = ReachTask {
@@ -1241,6 +1286,61 @@ mod tests {
         assert!(witness(&["a", "c"]).alternative.is_none());
     }
 
+    /// Goals on a line either side of the start: shortest by distance, the
+    /// witness turns back once; a chain of order two or three is offered
+    /// other orders of the same visits, each a lasso through every goal in
+    /// an order of its own, and a first-order chain none.
+    #[test]
+    fn chains_of_order_two_and_three_are_offered_other_orders() {
+        let workspace = BoxRegion::new(vec![-10.0, -10.0], vec![10.0, 10.0]);
+        let goal = |x: f64| BoxRegion::new(vec![x - 0.25, -0.25], vec![x + 0.25, 0.25]);
+        let regions: Vec<(String, BoxRegion)> = [("a", 1.0), ("b", -2.0), ("c", 6.0)]
+            .iter()
+            .map(|&(n, x)| (n.to_string(), goal(x)))
+            .collect();
+        let task = ReachTask {
+            recur: vec!["a".into(), "b".into(), "c".into()],
+            reach: vec![],
+        };
+        let witness = |chain_order: usize| {
+            let world = BoxWorld {
+                workspace: &workspace,
+                regions: &regions,
+                obstacles: &[],
+                start: &[0.0, 0.0],
+                tour: TourMeasure::ToNearest,
+                chain_order,
+            };
+            let mut stats = DecisionStats::default();
+            match decide(&world, &task, &DecideOptions::default(), false, &mut stats) {
+                Ok(Realizability::Realizable(w)) => w,
+                other => panic!("realizable: {other:?}"),
+            }
+        };
+        let goals_in_order = |w: &Witness| -> Vec<&str> {
+            (0..w.visits.len())
+                .flat_map(|k| visited(w, k, &regions))
+                .fold(Vec::new(), |mut seen, name| {
+                    if !seen.contains(&name) {
+                        seen.push(name);
+                    }
+                    seen
+                })
+        };
+        assert!(witness(1).reordered.is_empty());
+        for chain_order in [2, 3] {
+            let w = witness(chain_order);
+            assert!(!w.reordered.is_empty(), "order {chain_order}");
+            let mut orders = vec![goals_in_order(&w)];
+            for other in &w.reordered {
+                let order = goals_in_order(other);
+                assert_eq!(order.len(), 3, "every goal visited: {order:?}");
+                assert!(!orders.contains(&order), "{order:?} offered twice");
+                orders.push(order);
+            }
+        }
+    }
+
     /// A goal that spans many cells is visited in the one its neighbours
     /// reach soonest: here the start is 1 from the goal's near side, and
     /// obstacles cut the goal into cells across its 12 units of width.
@@ -1266,6 +1366,7 @@ mod tests {
             obstacles: &obstacles,
             start: &start,
             tour: TourMeasure::AsRun,
+            chain_order: 1,
         };
         for task in [
             ReachTask {

@@ -363,6 +363,7 @@ fn synthesize_judged(
         .as_deref()
         .into_iter()
         .chain(witness.crossing_toward.as_deref())
+        .chain(&witness.reordered)
         .filter(|_| options.motion == MotionKind::Corridor)
         .filter_map(|w| {
             let polyline = plan(w, problem.start(), &obstacles, &options.plan).ok()?;
