@@ -62,12 +62,53 @@ impl AxisProgram<'_> {
             AxisSolver::Clarabel => self.solve_by_clarabel(),
             // A program the method does not lay out (an empty range) is
             // Clarabel's to judge.
+            // Its solution is simulated and checked, so that a numerical
+            // failure its stopping test missed is Clarabel's to judge too.
             AxisSolver::Structured => match self.structured() {
-                Some(Outcome::Solved(u)) => Some(u),
+                Some(Outcome::Solved(u)) if self.holds(&u, SOLUTION_TOLERANCE) => Some(u),
                 Some(Outcome::Infeasible | Outcome::Undecided) => None,
-                None => self.solve_by_clarabel(),
+                Some(Outcome::Solved(_)) | None => self.solve_by_clarabel(),
             },
         }
+    }
+
+    /// Whether inputs `u` meet the program, simulated block by block: in
+    /// U, each block end's position within its bounds and every state
+    /// within the state bounds, and the cycle closed, each to `tolerance`
+    /// times the program's scale.
+    fn holds(&self, u: &[f64], tolerance: f64) -> bool {
+        let scale = 1.0
+            + self
+                .lo
+                .iter()
+                .chain(&self.hi)
+                .chain(self.x0)
+                .filter(|v| v.is_finite())
+                .fold(0.0f64, |s, v| s.max(v.abs()));
+        let within = tolerance * scale;
+        if u.len() != self.maps.len()
+            || u.iter()
+                .any(|&v| !(self.u_lo - within <= v && v <= self.u_hi + within))
+        {
+            return false;
+        }
+        let mut x = DVector::from_column_slice(self.x0);
+        let mut first = (self.cycle_first == 0).then(|| x.clone());
+        for (k, ((a, b), &v)) in self.maps.iter().zip(u).enumerate() {
+            x = *a * &x + *b * v;
+            let bounded = self
+                .state_bounds
+                .iter()
+                .zip(x.iter())
+                .all(|(bound, xi)| xi.abs() <= bound + within);
+            if !(bounded && self.lo[k] - within <= x[0] && x[0] <= self.hi[k] + within) {
+                return false;
+            }
+            if k + 1 == self.cycle_first {
+                first = Some(x.clone());
+            }
+        }
+        first.is_some_and(|f| (&x - f).amax() <= within)
     }
 
     /// The structured method's outcome, `None` where it does not lay the
@@ -194,6 +235,11 @@ const CERTIFICATE_SIZE: f64 = 1e3;
 
 /// Terms of a certificate deemed zero, and the margin it must clear, against its size.
 const CERTIFICATE_TOLERANCE: f64 = 1e-8;
+
+/// How far a solution of the structured method may miss its program when
+/// simulated, against the program's scale: its equalities are met to
+/// [`PRIMAL_TOLERANCE`], and the corridor keeps 1e-3 from the cells' faces.
+const SOLUTION_TOLERANCE: f64 = 1e-7;
 
 /// The shortest step the method goes on from.
 const SMALLEST_STEP: f64 = 1e-10;
@@ -1031,6 +1077,33 @@ mod tests {
         fn the_structured_method_agrees_with_clarabel(case in case(1..=3)) {
             agrees_with_clarabel(case, Orders::Low)?;
         }
+    }
+
+    /// A motion that returns to rest where it started meets its program;
+    /// one input changed, it misses the closure or its tube, or U.
+    #[test]
+    fn a_solution_is_checked_by_simulation() {
+        let case = Case {
+            order: 2,
+            zoh: false,
+            lengths: vec![1; 4],
+            inputs: vec![1.0, -1.0, -1.0, 1.0],
+            widths: vec![1e-6; 4],
+            fixed: vec![false; 4],
+            x0: vec![0.0; 2],
+            state_bound: None,
+            cycle_first: 0,
+        };
+        let maps = maps(&case);
+        let bounds = [f64::INFINITY; 2];
+        let program = program(&case, &maps, &bounds, 0.0, AxisSolver::Structured);
+        assert!(program.holds(&case.inputs, 1e-9));
+        for (k, v) in [(3, 0.5), (1, 0.0), (0, 1.5)] {
+            let mut u = case.inputs.clone();
+            u[k] = v;
+            assert!(!program.holds(&u, 1e-9), "input {k} set to {v}");
+        }
+        assert!(!program.holds(&case.inputs[..3], 1e-9), "one input short");
     }
 
     /// A solve abandoned (another axis found no motion) gives no inputs,
