@@ -61,9 +61,8 @@ impl AxisProgram<'_> {
         match self.solver {
             AxisSolver::Clarabel => self.solve_by_clarabel(),
             // A program the method does not lay out (an empty range) is
-            // Clarabel's to judge.
-            // Its solution is simulated and checked, so that a numerical
-            // failure its stopping test missed is Clarabel's to judge too.
+            // Clarabel's to judge, and so is one whose solution misses it
+            // when simulated: a numerical failure its stopping test missed.
             AxisSolver::Structured => match self.structured() {
                 Some(Outcome::Solved(u)) if self.holds(&u, SOLUTION_TOLERANCE) => Some(u),
                 Some(Outcome::Infeasible | Outcome::Undecided) => None,
