@@ -76,15 +76,7 @@ impl AxisProgram<'_> {
     /// within the state bounds, and the cycle closed, each to `tolerance`
     /// times the program's scale.
     fn holds(&self, u: &[f64], tolerance: f64) -> bool {
-        let scale = 1.0
-            + self
-                .lo
-                .iter()
-                .chain(&self.hi)
-                .chain(self.x0)
-                .filter(|v| v.is_finite())
-                .fold(0.0f64, |s, v| s.max(v.abs()));
-        let within = tolerance * scale;
+        let within = tolerance * scale(self.lo.iter().chain(&self.hi).chain(self.x0));
         if u.len() != self.maps.len()
             || u.iter()
                 .any(|&v| !(self.u_lo - within <= v && v <= self.u_hi + within))
@@ -234,6 +226,15 @@ const CERTIFICATE_SIZE: f64 = 1e3;
 
 /// Terms of a certificate deemed zero, and the margin it must clear, against its size.
 const CERTIFICATE_TOLERANCE: f64 = 1e-8;
+
+/// A program's scale, which its tolerances are relative to: 1 plus the
+/// largest finite magnitude among its bounds and start.
+fn scale<'a>(values: impl IntoIterator<Item = &'a f64>) -> f64 {
+    1.0 + values
+        .into_iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |s, v| s.max(v.abs()))
+}
 
 /// How far a solution of the structured method may miss its program when
 /// simulated, against the program's scale: its equalities are met to
@@ -623,14 +624,7 @@ impl<const R: usize> Structure<R> {
         for &v in &upper {
             w_hi[v] = 1.0;
         }
-        let scale = 1.0
-            + self
-                .lo
-                .iter()
-                .chain(&self.hi)
-                .chain(&self.x0)
-                .filter(|v| v.is_finite())
-                .fold(0.0f64, |s, v| s.max(v.abs()));
+        let scale = scale(self.lo.iter().chain(&self.hi).chain(&self.x0));
         let mut model = vec![0.0; rows];
         let mut minus_model = vec![0.0; rows];
         let mut equal = vec![0.0; m];
